@@ -1,0 +1,424 @@
+"""Frozen configuration dataclasses and the strict YAML loader.
+
+Every default lives once, here. YAML files and keyword overrides are merged onto these defaults by
+:func:`build`, which rejects unknown keys (with the dotted path and a "did you mean" hint), wrong
+types and impossible values, always naming the field, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration value or key is not allowed; the message names field, value and rule."""
+
+
+def require(ok: bool, path: str, value: object, allowed: str) -> None:
+    if not ok:
+        raise ConfigError(f"{path}={value!r} is not allowed: expected {allowed}")
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Pioneer 3-AT body, drive and limits (facts and sources: shared/P3AT.md).
+
+    Attributes:
+        length_m: Footprint length along the robot's x axis (bumpers and tyres included).
+        width_m: Footprint width.
+        footprint_offset_m: x of the footprint centre in the body frame, whose origin is the centre
+            of rotation (Stage ``origin [-0.045 0 0 0]``).
+        mass_kg: Body mass.
+        drive: ``diff`` (skid-steer as differential drive, commands (v, w)) or ``omni``
+            (holonomic, commands (vx, vy) in the body frame).
+        max_speed_mps: Speed limit.
+        max_turn_rate_dps: Turn-rate limit, degrees per second.
+        max_accel_mps2: Linear acceleration bound.
+        max_turn_accel_dps2: Angular acceleration bound, degrees per second squared.
+    """
+
+    length_m: float = 0.626
+    width_m: float = 0.505
+    footprint_offset_m: float = -0.045
+    mass_kg: float = 12.0
+    drive: str = "diff"
+    max_speed_mps: float = 0.7
+    max_turn_rate_dps: float = 100.0
+    max_accel_mps2: float = 0.5
+    max_turn_accel_dps2: float = 90.0
+
+    def __post_init__(self) -> None:
+        for name in ("length_m", "width_m", "mass_kg", "max_speed_mps", "max_turn_rate_dps"):
+            require(getattr(self, name) > 0, f"robot.{name}", getattr(self, name), "a value > 0")
+        for name in ("max_accel_mps2", "max_turn_accel_dps2"):
+            require(getattr(self, name) > 0, f"robot.{name}", getattr(self, name), "a value > 0")
+        require(self.drive in ("diff", "omni"), "robot.drive", self.drive, "'diff' or 'omni'")
+        require(
+            abs(self.footprint_offset_m) < self.length_m / 2,
+            "robot.footprint_offset_m",
+            self.footprint_offset_m,
+            f"|offset| < length_m / 2 = {self.length_m / 2}",
+        )
+
+    @property
+    def radius_m(self) -> float:
+        """Radius of the smallest disc about the centre of rotation that covers the footprint."""
+        reach_x = abs(self.footprint_offset_m) + self.length_m / 2
+        return math.hypot(reach_x, self.width_m / 2)
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Time stepping: a fixed control step split into equal physics substeps."""
+
+    dt_s: float = 0.1
+    substeps: int = 4
+
+    def __post_init__(self) -> None:
+        require(self.dt_s > 0, "sim.dt_s", self.dt_s, "a value > 0")
+        require(self.substeps >= 1, "sim.substeps", self.substeps, "an integer >= 1")
+
+
+@dataclass(frozen=True)
+class SonarConfig:
+    """The 16-transducer ring (mount poses in :mod:`corca_env.sensors.sonar`).
+
+    Attributes:
+        model: ``single_ray`` (one ray per transducer, Stage-compatible) or ``cone`` (``cone_rays``
+            rays spread over ``cone_fov_deg``, nearest return).
+        range_min_m: Readings below this are reported as this value (the transducer's blind zone).
+        range_max_m: No echo within this range reads exactly this value.
+        cone_fov_deg: Cone opening for the ``cone`` model.
+        cone_rays: Rays per transducer for the ``cone`` model.
+        noise_std_m: Standard deviation of additive Gaussian range noise (0 = exact).
+        dropout_prob: Probability that a reading is lost and reads ``range_max_m``.
+    """
+
+    model: str = "single_ray"
+    range_min_m: float = 0.1
+    range_max_m: float = 5.0
+    cone_fov_deg: float = 30.0
+    cone_rays: int = 5
+    noise_std_m: float = 0.0
+    dropout_prob: float = 0.0
+
+    def __post_init__(self) -> None:
+        require(
+            self.model in ("single_ray", "cone"), "sonar.model", self.model, "'single_ray' or 'cone'"
+        )
+        require(self.range_min_m >= 0, "sonar.range_min_m", self.range_min_m, "a value >= 0")
+        require(
+            self.range_max_m > self.range_min_m,
+            "sonar.range_max_m",
+            self.range_max_m,
+            f"a value > range_min_m = {self.range_min_m}",
+        )
+        require(
+            0 < self.cone_fov_deg < 180, "sonar.cone_fov_deg", self.cone_fov_deg, "0 < fov < 180"
+        )
+        require(self.cone_rays >= 2, "sonar.cone_rays", self.cone_rays, "an integer >= 2")
+        require(self.noise_std_m >= 0, "sonar.noise_std_m", self.noise_std_m, "a value >= 0")
+        require(
+            0 <= self.dropout_prob < 1, "sonar.dropout_prob", self.dropout_prob, "0 <= p < 1"
+        )
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Perceived neighbours: the standard ORCA sensing assumption, optionally noisy.
+
+    Attributes:
+        range_m: Other robots whose centre is within this distance are perceived.
+        line_of_sight: Only perceive robots whose centre is not hidden behind a wall.
+        position_noise_std_m: Gaussian noise on each perceived relative position component.
+        velocity_noise_std_mps: Gaussian noise on each perceived velocity component.
+        wall_range_m: Wall segments closer than this are reported in the structured observation.
+    """
+
+    range_m: float = 5.0
+    line_of_sight: bool = False
+    position_noise_std_m: float = 0.0
+    velocity_noise_std_mps: float = 0.0
+    wall_range_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        require(self.range_m > 0, "perception.range_m", self.range_m, "a value > 0")
+        require(self.wall_range_m > 0, "perception.wall_range_m", self.wall_range_m, "> 0")
+        for name in ("position_noise_std_m", "velocity_noise_std_mps"):
+            value = getattr(self, name)
+            require(value >= 0, f"perception.{name}", value, "a value >= 0")
+
+
+@dataclass(frozen=True)
+class ObservationConfig:
+    """What the flat RL observation vector holds (always: sonar, goal, own velocity).
+
+    Attributes:
+        neighbors: Number of nearest perceived neighbours encoded (0 = sonar-only observation).
+        frame_stack: Number of consecutive frames concatenated (1 = no stacking).
+    """
+
+    neighbors: int = 0
+    frame_stack: int = 1
+
+    def __post_init__(self) -> None:
+        require(self.neighbors >= 0, "observation.neighbors", self.neighbors, "an integer >= 0")
+        require(self.frame_stack >= 1, "observation.frame_stack", self.frame_stack, ">= 1")
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of the named reward terms (each term is reported in ``info["reward_terms"]``).
+
+    Attributes:
+        progress: Per metre of progress toward the current goal.
+        arrival: Once, on reaching a goal.
+        collision: Per new contact this step (robot or wall); use a negative weight.
+        time: Per control step; a negative weight rewards finishing quickly.
+        halt: Per control step while the robot is halted (deadlock monitor); negative.
+    """
+
+    progress: float = 1.0
+    arrival: float = 10.0
+    collision: float = -5.0
+    time: float = -0.01
+    halt: float = -0.05
+
+
+@dataclass(frozen=True)
+class MonitorConfig:
+    """Deadlock-monitor and episode-metric thresholds (definitions in :mod:`corca_env.metrics`).
+
+    The defaults are chosen against the C-ORCA paper's Table 1 (Pioneer 3-AT, 0.7 m/s top speed,
+    0.2 m/s slowest non-halt speed) and this project's 0.1 s control step.
+
+    Attributes:
+        v_halt_mps: A robot is slow below this speed. 0.05 m/s is a quarter of the paper's slowest
+            non-halt speed (0.2 m/s), so cruising never reads as halted, yet above the residual
+            speed of a robot that a contact or a skid leaves drifting.
+        t_halt_s: It is halted once slow for this long (consecutive control steps, each counted as
+            ``dt_s``) while active and away from its goal. 1 s is ten steps: far longer than the
+            0.2 s a robot at 0.5 m/s^2 needs to cross the slow band when it reverses, short
+            enough to catch the brief yields that are the paper's "single halts".
+        pcs_horizon_s: Potentially-colliding-set horizon: a robot's zone is a disc of radius
+            ``radius + max_speed * pcs_horizon_s``. With 0.5 s two halted Pioneers (radius
+            0.44 m) are "at one location" when their bodies are less than 0.7 m apart: each could
+            close half the gap within half a second of restarting, i.e. they block each other.
+        t_deadlock_s: An overlapping halt cluster that lasts this long with no member making
+            progress is a deadlock. 10 s is about three times the time two robots need to pass
+            each other at the paper's mean speed (zone diameter 1.6 m at 0.5 m/s), so a yield
+            that is resolving is not called a deadlock.
+        progress_eps_m: Getting this much closer to one's goal counts as progress (and restarts the
+            deadlock clock of the robot's cluster). 0.2 m is four seconds of creeping at just
+            under ``v_halt_mps``: more than positional jitter, less than a robot's half-width.
+        stuck_speed_mps: Navground's stuck threshold: a robot is stuck while active, its task is
+            unfinished and its speed is below this (navground treats a numerically zero twist,
+            1e-6, as not moving).
+        speed_bin_mps: Width of the speed-histogram bins, from 0 up to the fleet's top speed
+            (the last bin also holds any overshoot). 0.05 m/s gives 14 bins for 0.7 m/s.
+    """
+
+    v_halt_mps: float = 0.05
+    t_halt_s: float = 1.0
+    pcs_horizon_s: float = 0.5
+    t_deadlock_s: float = 10.0
+    progress_eps_m: float = 0.2
+    stuck_speed_mps: float = 1e-6
+    speed_bin_mps: float = 0.05
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            require(value > 0, f"monitor.{f.name}", value, "a value > 0")
+
+
+@dataclass(frozen=True)
+class ScenarioConfig:
+    """A scenario by registered name plus its parameters (validated by the scenario's builder)."""
+
+    name: str = "antipodal"
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Everything that defines an environment instance.
+
+    Attributes:
+        scenario: Layout, starts, goals and schedule.
+        robot: Body, drive and limits, shared by all robots (scenarios may lower per-robot speeds).
+        sim: Control step and physics substeps.
+        sonar: Sonar ring model.
+        perception: Perceived-neighbour model.
+        observation: Flat RL observation layout.
+        reward: Reward-term weights.
+        monitor: Deadlock-monitor thresholds.
+        finish_mode: ``park`` (arrived robots stay as obstacles; all agents end together),
+            ``remove`` (per-agent termination) or ``roam`` (next waypoint on arrival).
+        goal_tolerance_m: A robot whose centre is this close to its goal has arrived.
+        duration_s: Episode length before truncation; ``None`` takes the scenario's.
+        render_fps: Frames per second of ``human`` rendering and of videos.
+    """
+
+    scenario: ScenarioConfig = field(default_factory=ScenarioConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    sonar: SonarConfig = field(default_factory=SonarConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    observation: ObservationConfig = field(default_factory=ObservationConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    monitor: MonitorConfig = field(default_factory=MonitorConfig)
+    finish_mode: str = "park"
+    goal_tolerance_m: float = 0.3
+    duration_s: float | None = None
+    render_fps: int = 10
+
+    def __post_init__(self) -> None:
+        require(
+            self.finish_mode in ("park", "remove", "roam"),
+            "finish_mode",
+            self.finish_mode,
+            "'park', 'remove' or 'roam'",
+        )
+        require(self.goal_tolerance_m > 0, "goal_tolerance_m", self.goal_tolerance_m, "> 0")
+        if self.duration_s is not None:
+            require(self.duration_s > 0, "duration_s", self.duration_s, "a value > 0 or null")
+        require(self.render_fps > 0, "render_fps", self.render_fps, "an integer > 0")
+
+
+T = TypeVar("T")
+
+
+def _type_name(tp: object) -> str:
+    return getattr(tp, "__name__", str(tp))
+
+
+def _coerce(tp: Any, value: Any, path: str) -> Any:
+    """Check ``value`` against the annotation ``tp`` and convert it (int -> float, dict -> dataclass)."""
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = typing.get_args(tp)
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        return _coerce(inner[0], value, path)
+    if dataclasses.is_dataclass(tp) and isinstance(tp, type):
+        if isinstance(value, tp):
+            return value
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{path}={value!r} is not allowed: expected a mapping of fields")
+        return from_dict(tp, value, path)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{path}={value!r} is not allowed: expected a number")
+        if not math.isfinite(value):
+            raise ConfigError(f"{path}={value!r} is not allowed: expected a finite number")
+        return float(value)
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{path}={value!r} is not allowed: expected an integer")
+        return value
+    if tp is bool or tp is str:
+        if not isinstance(value, tp):
+            raise ConfigError(f"{path}={value!r} is not allowed: expected a {_type_name(tp)}")
+        return value
+    if origin is not None and issubclass(origin, Mapping):
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{path}={value!r} is not allowed: expected a mapping")
+        return dict(value)
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(f"{path}={value!r} is not allowed: expected a list")
+        item = typing.get_args(tp)[0]
+        return tuple(_coerce(item, v, f"{path}[{i}]") for i, v in enumerate(value))
+    return value
+
+
+def unknown_key_error(key: str, allowed: list[str], path: str) -> ConfigError:
+    """Build the error for an unknown key, with a "did you mean" hint when one is close."""
+    close = difflib.get_close_matches(key, allowed, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    return ConfigError(
+        f"unknown key '{path}{key}'{hint} (allowed: {', '.join(sorted(allowed))})"
+    )
+
+
+def from_dict(cls: type[T], data: Mapping[str, Any], path: str = "") -> T:
+    """Build the frozen dataclass ``cls`` from a mapping, strictly.
+
+    Args:
+        cls: A dataclass type.
+        data: Field values; missing fields take their defaults.
+        path: Dotted prefix used in error messages (``"robot."``).
+
+    Raises:
+        ConfigError: On unknown keys, wrong types or values the dataclass rejects.
+    """
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{path.rstrip('.') or 'config'}={data!r}: expected a mapping")
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
+    kwargs: dict[str, Any] = {}
+    for key, value in data.items():
+        if key not in names:
+            raise unknown_key_error(str(key), names, path)
+        kwargs[key] = _coerce(hints[key], value, f"{path}{key}")
+    try:
+        return cls(**kwargs)
+    except ConfigError as err:
+        if path and not str(err).startswith(path):
+            raise ConfigError(f"{path}{err}") from None
+        raise
+
+
+def deep_merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:
+    """Return ``base`` with ``override`` merged in recursively (override wins)."""
+    merged = dict(base)
+    for key, value in override.items():
+        if isinstance(value, Mapping) and isinstance(merged.get(key), Mapping):
+            merged[key] = deep_merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
+
+
+def to_dict(config: object) -> dict[str, Any]:
+    """Plain-data view of a config dataclass, for saving the resolved config of a run."""
+    return _plain(dataclasses.asdict(config))  # type: ignore[call-overload, no-any-return]
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def configs_dir() -> Path:
+    """Folder of the shipped YAML configs (inside the wheel, or the repository's ``configs/``)."""
+    packaged = Path(__file__).resolve().parent / "configs"
+    if packaged.is_dir():
+        return packaged
+    return Path(__file__).resolve().parent.parent / "configs"
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML mapping; an empty file is an empty mapping."""
+    with open(path, encoding="utf-8") as stream:
+        data = yaml.safe_load(stream)
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
+    return data

@@ -1,0 +1,124 @@
+"""Plain data passed between layers: what a robot observes, and what a step records.
+
+Arrays are numpy ``float64`` unless stated; vectors name their frame (``_world``, ``_body``).
+These types import nothing from the simulator so that policies and metrics stay framework-free.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+NEIGHBOR_FIELDS = ("rel_px", "rel_py", "vx", "vy", "radius")
+"""Columns of :attr:`RobotObservation.neighbors`: relative position and velocity, world frame."""
+
+
+@dataclass(frozen=True)
+class RobotObservation:
+    """Everything one robot knows at a control step, in structured form, for scripted policies.
+
+    A policy acting on this sees its own state (odometry), its goal, its sonar and what its
+    perception reports about nearby robots and walls; never another robot's private state.
+
+    Attributes:
+        time_s: Simulated time.
+        position_world: Own centre of rotation, metres.
+        heading_rad: Own heading, CCW from the world x axis.
+        velocity_world: Own velocity, m/s.
+        turn_rate_radps: Own angular velocity, rad/s.
+        goal_world: Current goal, metres.
+        at_goal: Whether the robot is within the goal tolerance.
+        sonar_ranges_m: Range of each transducer, in ring order (shape ``(16,)``).
+        neighbors: Perceived robots, shape ``(k, 5)`` with :data:`NEIGHBOR_FIELDS` columns, nearest
+            first; relative position and velocity are in the world frame.
+        walls: Known wall segments near the robot, shape ``(m, 2, 2)`` (endpoints, world frame).
+        radius_m: Own bounding-disc radius about the centre of rotation.
+        max_speed_mps: Own speed limit.
+        max_turn_rate_radps: Own turn-rate limit.
+        max_accel_mps2: Own linear acceleration bound.
+        drive: ``diff`` or ``omni``.
+        dt_s: Control step.
+    """
+
+    time_s: float
+    position_world: np.ndarray
+    heading_rad: float
+    velocity_world: np.ndarray
+    turn_rate_radps: float
+    goal_world: np.ndarray
+    at_goal: bool
+    sonar_ranges_m: np.ndarray
+    neighbors: np.ndarray
+    walls: np.ndarray
+    radius_m: float
+    max_speed_mps: float
+    max_turn_rate_radps: float
+    max_accel_mps2: float
+    drive: str
+    dt_s: float
+
+
+@dataclass(frozen=True)
+class EpisodeSetup:
+    """Static facts of an episode that the metrics need (one entry per robot).
+
+    Attributes:
+        dt_s: Control step.
+        radii_m: Bounding-disc radius of each robot, shape ``(N,)``.
+        max_speeds_mps: Speed limit of each robot, shape ``(N,)``.
+        starts_world: Start positions, shape ``(N, 2)``.
+        episodic: True when each robot has one goal (success rate is defined), False for roaming.
+    """
+
+    dt_s: float
+    radii_m: np.ndarray
+    max_speeds_mps: np.ndarray
+    starts_world: np.ndarray
+    episodic: bool
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """The world after one control step, as the metrics see it (also one line of an episode log).
+
+    Attributes:
+        time_s: Simulated time at the end of the step.
+        positions_world: Robot centres, shape ``(N, 2)``.
+        velocities_world: Robot velocities, shape ``(N, 2)``.
+        goals_world: Current goal of each robot, shape ``(N, 2)``.
+        at_goal: Robot is at its (final) goal and waiting there, shape ``(N,)``.
+        active: Robot still takes part (False after removal), shape ``(N,)``.
+        arrived: Robot reached a goal during this step, shape ``(N,)``.
+        touching: Robot is in contact with another robot now, shape ``(N,)``.
+        new_robot_contacts: Robot-robot contacts that began during this step.
+        new_wall_contacts: Robot-wall contacts that began during this step.
+    """
+
+    time_s: float
+    positions_world: np.ndarray
+    velocities_world: np.ndarray
+    goals_world: np.ndarray
+    at_goal: np.ndarray
+    active: np.ndarray
+    arrived: np.ndarray
+    touching: np.ndarray
+    new_robot_contacts: int
+    new_wall_contacts: int
+
+
+@dataclass(frozen=True)
+class ContactEvent:
+    """A contact that began: robot-robot (``other`` is a robot index) or robot-wall (``other=-1``).
+
+    Attributes:
+        time_s: Simulated time at which the contact began.
+        robot: Index of the robot.
+        other: Index of the other robot, or -1 for a wall.
+        point_world: Contact point, metres.
+    """
+
+    time_s: float
+    robot: int
+    other: int
+    point_world: tuple[float, float]

@@ -1,0 +1,419 @@
+"""The PettingZoo parallel environment: a thin adapter over the world, sensors and metrics."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from corca_env.config import EnvConfig
+from corca_env.data_types import EpisodeSetup, RobotObservation, StepRecord
+from corca_env.envs import observation as obs_encoding
+from corca_env.geometry import point_segment_distance
+from corca_env.metrics import EpisodeMetrics
+from corca_env.physics.robot import footprint_corners, footprint_segments
+from corca_env.physics.world import World
+from corca_env.scenarios import ScenarioSpec, build_scenario
+from corca_env.scenarios.registry import scenario_params
+from corca_env.sensors.neighbors import PerceivedNeighbors, RangePerception
+from corca_env.sensors.sonar import SonarRing
+
+REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt")
+
+
+class CorcaParallelEnv(ParallelEnv):  # type: ignore[misc]
+    """Pioneer 3-AT robots with sonar sharing a walled space, each driving to its goals.
+
+    ## Description
+    ``N`` robots (8 by default) of the Pioneer 3-AT footprint (0.626 x 0.505 m box, 12 kg) move in
+    a pymunk world of static walls. Every control step (0.1 s, split into physics substeps) each
+    robot's action is tracked as a drive set-point under the acceleration bounds. Contacts are
+    physical and recorded as events; a deadlock monitor scores halts, deadlocks and collisions
+    the same way for any policy.
+
+    ## Agents
+    ``robot_0`` ... ``robot_{N-1}``.
+
+    ## Observation Space
+    A flat ``float32`` Box, see :mod:`corca_env.envs.observation` for the layout: 16 normalized
+    sonar ranges, goal distance and bearing in the body frame, own speeds; optionally the nearest
+    perceived neighbours and frame stacking. :meth:`robot_observation` gives the structured
+    :class:`RobotObservation` that scripted policies use.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``. ``diff``: ``(v, w)`` scaled by the speed and turn-rate limits;
+    ``omni``: body-frame ``(vx, vy)`` scaled by the speed limit, norm capped at it. Finite actions
+    outside the box are clipped; non-finite actions, wrong shapes and unknown agents raise
+    ``ValueError``. In ``park`` mode an arrived robot's action is ignored (it brakes to a stop).
+
+    ## Rewards
+    A weighted sum of named terms, each reported in ``infos[agent]["reward_terms"]``: progress
+    (metres closer to the goal), arrival (once per goal), collision (per new contact), time (per
+    step) and halt (per step while halted); weights in ``EnvConfig.reward``.
+
+    ## Starting State
+    Starts, goals and the goal schedule come from the scenario, built from ``reset(seed)``'s
+    generator; the same seed gives the same episode, bit for bit.
+
+    ## Episode End
+    ``park``: all agents terminate together once every robot has arrived. ``remove``: each agent
+    terminates on arrival and leaves the world. ``roam``: robots get their next waypoint on
+    arrival and never terminate. All agents are truncated at the scenario's duration.
+
+    ## Arguments
+    ``config`` (:class:`EnvConfig`), ``render_mode`` (``None``, ``"rgb_array"``, ``"human"``) and
+    ``scenario_id`` (the registered scenario name, used in ``metadata["name"]``). Build envs with
+    :func:`corca_env.parallel_env`.
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata: dict[str, Any] = {
+        "name": "corca_v0",
+        "render_modes": ["human", "rgb_array"],
+        "render_fps": 10,
+        "is_parallelizable": True,
+    }
+
+    def __init__(
+        self,
+        config: EnvConfig | None = None,
+        render_mode: str | None = None,
+        scenario_id: str | None = None,
+    ) -> None:
+        self.config = config or EnvConfig()
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode={render_mode!r} is not allowed: expected None, 'rgb_array' or 'human'"
+            )
+        self.render_mode = render_mode
+        name = scenario_id or self.config.scenario.name
+        self.metadata = {
+            **self.metadata,
+            "name": f"corca_{name}_v0",
+            "render_fps": self.config.render_fps,
+        }
+        self.num_robots = int(scenario_params(self.config.scenario).num_robots)
+        self.possible_agents = [f"robot_{i}" for i in range(self.num_robots)]
+        self.agents: list[str] = []
+        self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
+        self._observation_space = obs_encoding.observation_space(self.config)
+        self._action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.observation_spaces = dict.fromkeys(self.possible_agents, self._observation_space)
+        self.action_spaces = dict.fromkeys(self.possible_agents, self._action_space)
+        self._corners = footprint_corners(self.config.robot)
+        self._sonar = SonarRing(self.config.sonar)
+        self._perception = RangePerception(self.config.perception)
+        self._reward_weights = np.array(
+            [getattr(self.config.reward, term) for term in REWARD_TERMS]
+        )
+        self._master_rng: np.random.Generator | None = None
+        self._renderer: Any = None
+        # Validate the scenario (and fail early on bad values) with a throw-away draw.
+        build_scenario(self.config.scenario, self.config.robot.radius_m, np.random.default_rng(0))
+
+    def observation_space(self, agent: str) -> spaces.Box:
+        """The (cached, shared) observation space."""
+        self._check_agent(agent)
+        return self._observation_space
+
+    def action_space(self, agent: str) -> spaces.Box:
+        """The (cached, shared) action space."""
+        self._check_agent(agent)
+        return self._action_space
+
+    def _check_agent(self, agent: str) -> int:
+        if agent not in self._agent_index:
+            raise ValueError(
+                f"unknown agent {agent!r}: expected one of robot_0 ... robot_{self.num_robots - 1}"
+            )
+        return self._agent_index[agent]
+
+    # ------------------------------------------------------------------ episode lifecycle
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        """Start an episode; ``seed`` reseeds every generator, ``None`` continues the stream."""
+        if seed is not None or self._master_rng is None:
+            self._master_rng = np.random.default_rng(seed)
+        scenario_rng, self._sensor_rng = self._master_rng.spawn(2)
+        config = self.config
+        self.spec: ScenarioSpec = build_scenario(
+            config.scenario, config.robot.radius_m, scenario_rng
+        )
+        n = self.num_robots
+        self._waypoints = (
+            self.spec.goal_cycle() if config.finish_mode == "roam" else self.spec.waypoints
+        )
+        self._world = World(
+            self.spec.walls, self.spec.starts, self.spec.max_speeds_mps, config.robot, config.sim
+        )
+        self._wall_rows = self.spec.walls.reshape(-1, 4)
+        self._radii = np.full(n, config.robot.radius_m)
+        self._duration_s = config.duration_s or self.spec.duration_s
+        self._leg = np.zeros(n, dtype=np.int64)
+        self._goals = self._waypoints[:, 0].copy()
+        self._active = np.ones(n, dtype=bool)
+        self._parked = np.zeros(n, dtype=bool)
+        self._goals_reached = np.zeros(n, dtype=np.int64)
+        self._step_count = 0
+        self._distances = self._goal_distances()
+        self.agents = list(self.possible_agents)
+        self._metrics = EpisodeMetrics(
+            config.monitor,
+            EpisodeSetup(
+                dt_s=config.sim.dt_s,
+                radii_m=self._radii,
+                max_speeds_mps=self._world.limits.max_speed_mps,
+                starts_world=self.spec.starts[:, :2].copy(),
+                episodic=self.spec.episodic and config.finish_mode != "roam",
+            ),
+        )
+        self._frames: np.ndarray | None = None
+        self._sense()
+        observations = self._observations(list(self.agents))
+        infos: dict[str, dict[str, Any]] = {a: {} for a in self.agents}
+        if self._renderer is not None:
+            self._renderer.reset()
+        if self.render_mode == "human":
+            self.render()
+        return observations, infos
+
+    def step(
+        self, actions: dict[str, Any]
+    ) -> tuple[
+        dict[str, np.ndarray],
+        dict[str, float],
+        dict[str, bool],
+        dict[str, bool],
+        dict[str, dict[str, Any]],
+    ]:
+        """Apply every live agent's action for one control step (see the class docstring)."""
+        if not self.agents:
+            raise RuntimeError("step() called with no live agents: call reset() first")
+        commands = self._validate_actions(actions)
+        commands[self._parked | ~self._active] = 0.0
+        events = self._world.step(commands)
+        n = self.num_robots
+        contacts = np.zeros(n, dtype=np.int64)
+        robot_contacts = wall_contacts = 0
+        for event in events:
+            contacts[event.robot] += 1
+            if event.other >= 0:
+                contacts[event.other] += 1
+                robot_contacts += 1
+            else:
+                wall_contacts += 1
+        self._step_count += 1
+        time_s = self._step_count * self.config.sim.dt_s
+        previous = self._distances
+        distances = self._goal_distances()
+        progress = np.where(self._parked | ~self._active, 0.0, previous - distances)
+        arrived = (distances <= self.config.goal_tolerance_m) & self._active & ~self._parked
+        self._handle_arrivals(arrived)
+        self._distances = self._goal_distances()
+        at_goal = self._parked.copy()
+        flags = self._metrics.update(
+            StepRecord(
+                time_s=time_s,
+                positions_world=self._world.poses[:, :2],
+                velocities_world=self._world.velocities,
+                goals_world=self._goals.copy(),
+                at_goal=at_goal,
+                active=self._active.copy(),
+                arrived=arrived,
+                touching=self._world.touching(),
+                new_robot_contacts=robot_contacts,
+                new_wall_contacts=wall_contacts,
+            )
+        )
+        terms = np.column_stack(
+            (
+                progress,
+                arrived.astype(float),
+                contacts.astype(float),
+                np.ones(n),
+                flags.halted.astype(float),
+            )
+        )
+        rewards_vec = terms @ self._reward_weights
+        live = list(self.agents)
+        terminated = self._terminated(arrived)
+        truncated = time_s >= self._duration_s - 1e-9
+        self._sense()
+        observations = self._observations(live)
+        rewards, terminations, truncations, infos = {}, {}, {}, {}
+        weighted = terms * self._reward_weights
+        for agent in live:
+            i = self._agent_index[agent]
+            rewards[agent] = float(rewards_vec[i])
+            terminations[agent] = bool(terminated[i])
+            truncations[agent] = bool(truncated and not terminated[i])
+            infos[agent] = {
+                "reward_terms": dict(zip(REWARD_TERMS, weighted[i].tolist(), strict=True)),
+                "halted": bool(flags.halted[i]),
+                "in_deadlock": bool(flags.in_deadlock[i]),
+                "collided": bool(contacts[i] > 0),
+                "at_goal": bool(at_goal[i]),
+                "goals_reached": int(self._goals_reached[i]),
+            }
+        self.agents = [a for a in live if not (terminations[a] or truncations[a])]
+        for agent in live:
+            if agent not in self.agents and self.config.finish_mode == "remove":
+                self._deactivate(self._agent_index[agent])
+        if not self.agents:
+            summary = self.episode_summary()
+            for agent in live:
+                infos[agent]["episode"] = summary
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def _validate_actions(self, actions: dict[str, Any]) -> np.ndarray:
+        if not isinstance(actions, dict):
+            raise ValueError(f"actions must be a dict agent -> action, got {type(actions).__name__}")
+        commands = np.zeros((self.num_robots, 2))
+        live = set(self.agents)
+        for agent, action in actions.items():
+            if agent not in live:
+                state = "unknown" if agent not in self._agent_index else "not live"
+                raise ValueError(f"action for {state} agent {agent!r}: live agents are {self.agents}")
+            value = np.asarray(action, dtype=float)
+            if value.shape != (2,):
+                raise ValueError(
+                    f"action of {agent} has shape {value.shape}: expected (2,) in [-1, 1]"
+                )
+            if not np.all(np.isfinite(value)):
+                raise ValueError(f"action of {agent} is not finite: {value.tolist()}")
+            commands[self._agent_index[agent]] = value
+        missing = live.difference(actions)
+        if missing:
+            raise ValueError(f"no action for live agents {sorted(missing)}")
+        return commands
+
+    def _handle_arrivals(self, arrived: np.ndarray) -> None:
+        self._goals_reached += arrived
+        if self.config.finish_mode == "roam":
+            self._leg += arrived
+            legs = self._waypoints.shape[1]
+            self._goals = self._waypoints[np.arange(self.num_robots), self._leg % legs].copy()
+        else:
+            self._parked |= arrived
+
+    def _terminated(self, arrived: np.ndarray) -> np.ndarray:
+        mode = self.config.finish_mode
+        if mode == "park":
+            return np.full(self.num_robots, bool(self._parked.all()))
+        if mode == "remove":
+            return arrived.copy()
+        return np.zeros(self.num_robots, dtype=bool)
+
+    def _deactivate(self, robot: int) -> None:
+        self._active[robot] = False
+        self._world.disable(robot)
+
+    def _goal_distances(self) -> np.ndarray:
+        delta = self._goals - self._world.poses[:, :2]
+        return np.asarray(np.hypot(delta[:, 0], delta[:, 1]))
+
+    # ------------------------------------------------------------------ sensing
+    def _sense(self) -> None:
+        """Snapshot the world and compute sonar and perceived neighbours for every robot."""
+        world = self._world
+        poses = world.poses
+        visible = self._active
+        owners = np.repeat(np.arange(self.num_robots), 4)
+        rows = np.repeat(visible, 4)
+        robot_segments = footprint_segments(self._corners, poses)
+        self._poses = poses
+        self._velocities = world.velocities
+        self._turn_rates = world.turn_rates
+        self._sonar_m = self._sonar.scan(
+            poses, self._wall_rows, robot_segments[rows], owners[rows], self._sensor_rng
+        )
+        self._neighbors: PerceivedNeighbors = self._perception.perceive(
+            poses[:, :2], self._velocities, self._radii, visible, self.spec.walls, self._sensor_rng
+        )
+        frame = obs_encoding.encode_frames(
+            self.config,
+            self._sonar_m,
+            poses,
+            self._velocities,
+            self._turn_rates,
+            self._goals,
+            world.limits.max_speed_mps,
+            world.limits.max_turn_rate_radps,
+            self._neighbors.table,
+            self._neighbors.counts,
+        )
+        stack = self.config.observation.frame_stack
+        if stack == 1:
+            self._frames = frame
+        elif self._frames is None:
+            self._frames = np.tile(frame, (1, stack))
+        else:
+            width = frame.shape[1]
+            self._frames = np.concatenate((self._frames[:, width:], frame), axis=1)
+
+    def _observations(self, agents: list[str]) -> dict[str, np.ndarray]:
+        assert self._frames is not None
+        return {agent: self._frames[self._agent_index[agent]] for agent in agents}
+
+    def robot_observation(self, agent: str) -> RobotObservation:
+        """The structured observation of one robot, for scripted policies.
+
+        It holds only what that robot senses or knows of itself: odometry, goal, sonar, the
+        perceived neighbours and the known walls within ``perception.wall_range_m``.
+        """
+        i = self._check_agent(agent)
+        limits = self._world.limits
+        walls = self.spec.walls
+        if len(walls):
+            near = point_segment_distance(self._poses[i : i + 1, :2], walls)[0]
+            walls = walls[near <= self.config.perception.wall_range_m]
+        return RobotObservation(
+            time_s=self._step_count * self.config.sim.dt_s,
+            position_world=self._poses[i, :2].copy(),
+            heading_rad=float(self._poses[i, 2]),
+            velocity_world=self._velocities[i].copy(),
+            turn_rate_radps=float(self._turn_rates[i]),
+            goal_world=self._goals[i].copy(),
+            at_goal=bool(self._distances[i] <= self.config.goal_tolerance_m),
+            sonar_ranges_m=self._sonar_m[i].copy(),
+            neighbors=self._neighbors.of(i).copy(),
+            walls=walls,
+            radius_m=float(self._radii[i]),
+            max_speed_mps=float(limits.max_speed_mps[i]),
+            max_turn_rate_radps=float(limits.max_turn_rate_radps[i]),
+            max_accel_mps2=float(limits.max_accel_mps2[i]),
+            drive=self.config.robot.drive,
+            dt_s=self.config.sim.dt_s,
+        )
+
+    def robot_observations(self) -> dict[str, RobotObservation]:
+        """Structured observations of every live agent."""
+        return {agent: self.robot_observation(agent) for agent in self.agents}
+
+    # ------------------------------------------------------------------ metrics and rendering
+    def episode_summary(self) -> dict[str, Any]:
+        """The episode's metrics so far (the same numbers for every policy)."""
+        return dict(self._metrics.summary())
+
+    def render(self) -> np.ndarray | None:
+        """Draw the scene: ``rgb_array`` returns an ``(H, W, 3)`` image, ``human`` opens a window."""
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            from corca_env.envs.render import Renderer
+
+            self._renderer = Renderer(self.render_mode, self.config.render_fps)
+        return self._renderer.draw(self)
+
+    def close(self) -> None:
+        """Release the window, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

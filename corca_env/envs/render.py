@@ -1,0 +1,126 @@
+"""pygame-ce drawing of the env: footprints with heading, sonar rays, goals and trails.
+
+Headless-safe: ``rgb_array`` draws on an off-screen surface under SDL's dummy video driver, so it
+runs without a display. Needs the ``render`` extra.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import deque
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from corca_env.physics.robot import footprint_segments
+from corca_env.sensors.sonar import HEADINGS_DEG, MOUNTS_BODY_M
+
+if TYPE_CHECKING:
+    from corca_env.envs.corca_env import CorcaParallelEnv
+
+PIXELS_PER_M = 60
+TRAIL_LENGTH = 150
+BACKGROUND = (250, 250, 247)
+WALL = (40, 40, 40)
+SONAR = (255, 170, 80)
+TRAIL = (190, 190, 210)
+
+
+def _robot_colour(index: int, count: int) -> tuple[int, int, int]:
+    hue = index / max(count, 1)
+    rgb = np.clip(np.abs(np.array([hue * 6 - 3, 2 - hue * 6, 2 - abs(hue * 6 - 4)])) * 180, 0, 200)
+    return int(rgb[0]), int(rgb[1]), int(rgb[2])
+
+
+class Renderer:
+    """Draws a :class:`CorcaParallelEnv` frame by frame.
+
+    Args:
+        mode: ``rgb_array`` or ``human``.
+        fps: Frame rate of the ``human`` window.
+    """
+
+    def __init__(self, mode: str, fps: int) -> None:
+        if mode == "rgb_array" and "DISPLAY" not in os.environ:
+            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+        os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+        try:
+            import pygame
+        except ImportError as err:  # pragma: no cover - depends on the install
+            raise ImportError("rendering needs the render extra: pip install 'corca-env[render]'") from err
+        self._pg = pygame
+        self.mode = mode
+        self.fps = fps
+        self._window: object | None = None
+        self._clock = pygame.time.Clock()
+        self._trails: list[deque[tuple[int, int]]] = []
+
+    def reset(self) -> None:
+        """Forget the trails of the previous episode."""
+        self._trails = []
+
+    def _to_px(self, xy: np.ndarray, bounds: tuple[float, float, float, float], height: int) -> np.ndarray:
+        return np.column_stack(
+            ((xy[:, 0] - bounds[0]) * PIXELS_PER_M, height - (xy[:, 1] - bounds[1]) * PIXELS_PER_M)
+        ).astype(int)
+
+    def draw(self, env: CorcaParallelEnv) -> np.ndarray | None:
+        """Draw the current state; return the RGB image in ``rgb_array`` mode."""
+        pg = self._pg
+        bounds = tuple(b + m for b, m in zip(env.spec.bounds, (-0.5, -0.5, 0.5, 0.5), strict=True))
+        width = int((bounds[2] - bounds[0]) * PIXELS_PER_M)
+        height = int((bounds[3] - bounds[1]) * PIXELS_PER_M)
+        surface = pg.Surface((width, height))
+        surface.fill(BACKGROUND)
+        px = lambda xy: self._to_px(np.asarray(xy, float).reshape(-1, 2), bounds, height)  # noqa: E731
+        for a, b in env.spec.walls:
+            pg.draw.line(surface, WALL, *px([a, b]), 4)
+        poses = env._poses
+        n = len(poses)
+        if len(self._trails) != n:
+            self._trails = [deque(maxlen=TRAIL_LENGTH) for _ in range(n)]
+        centres = px(poses[:, :2])
+        self._draw_sonar(surface, env, px)
+        boxes = footprint_segments(env._corners, poses).reshape(n, 4, 4)[:, :, :2]
+        for i in range(n):
+            colour = _robot_colour(i, n)
+            self._trails[i].append(tuple(centres[i]))
+            if len(self._trails[i]) > 1:
+                pg.draw.lines(surface, TRAIL, False, list(self._trails[i]), 2)
+            goal = px(env._goals[i])[0]
+            pg.draw.circle(surface, colour, goal, 8, 2)
+            pg.draw.line(surface, colour, goal - 6, goal + 6, 2)
+            if not env._active[i]:
+                continue
+            pg.draw.polygon(surface, colour, [tuple(p) for p in px(boxes[i])])
+            nose = poses[i, :2] + 0.35 * np.array([np.cos(poses[i, 2]), np.sin(poses[i, 2])])
+            pg.draw.line(surface, (255, 255, 255), centres[i], px(nose)[0], 3)
+        if self.mode == "human":
+            if self._window is None:
+                pg.display.init()
+                self._window = pg.display.set_mode((width, height))
+            self._window.blit(surface, (0, 0))  # type: ignore[attr-defined]
+            pg.event.pump()
+            pg.display.flip()
+            self._clock.tick(self.fps)
+            return None
+        return np.transpose(pg.surfarray.array3d(surface), (1, 0, 2)).copy()
+
+    def _draw_sonar(self, surface: object, env: CorcaParallelEnv, px: object) -> None:
+        pg = self._pg
+        poses, ranges = env._poses, env._sonar_m
+        angles = poses[:, 2:3] + np.radians(HEADINGS_DEG)[None, :]
+        c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
+        mx, my = MOUNTS_BODY_M[None, :, 0], MOUNTS_BODY_M[None, :, 1]
+        ox, oy = poses[:, 0:1] + c * mx - s * my, poses[:, 1:2] + s * mx + c * my
+        ex, ey = ox + ranges * np.cos(angles), oy + ranges * np.sin(angles)
+        starts = px(np.stack((ox, oy), -1))  # type: ignore[operator]
+        ends = px(np.stack((ex, ey), -1))  # type: ignore[operator]
+        for a, b in zip(starts, ends, strict=True):
+            pg.draw.line(surface, SONAR, a, b, 1)
+
+    def close(self) -> None:
+        """Close the window."""
+        if self._window is not None:
+            self._pg.display.quit()
+            self._window = None

@@ -1,0 +1,169 @@
+"""The pymunk world: static walls, one box body per robot, fixed-step physics and contact events.
+
+Index-based and framework-free: robot ``i`` is row ``i`` of every array. A fresh ``pymunk.Space``
+is built per episode; state is read and written for all robots at once through ``pymunk.batch``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pymunk
+import pymunk.batch
+
+from corca_env.config import RobotConfig, SimConfig
+from corca_env.data_types import ContactEvent
+from corca_env.physics.robot import (
+    DriveLimits,
+    actions_to_setpoints,
+    footprint_corners,
+    track_setpoints,
+)
+
+ROBOT_TYPE = 1
+WALL_TYPE = 2
+_STATE_FIELDS = (
+    pymunk.batch.BodyFields.ANGLE
+    | pymunk.batch.BodyFields.POSITION
+    | pymunk.batch.BodyFields.VELOCITY
+    | pymunk.batch.BodyFields.ANGULAR_VELOCITY
+)
+_VELOCITY_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
+_NO_COLLISION = pymunk.ShapeFilter(categories=0, mask=0)
+
+
+class World:
+    """Robots and walls in a pymunk space, advanced with a fixed control step.
+
+    Args:
+        walls: Wall segments, ``(W, 2, 2)``.
+        starts: Start poses ``(N, 3)`` rows ``(x, y, heading)``.
+        max_speeds_mps: Per-robot speed caps ``(N,)`` (at most ``robot.max_speed_mps``).
+        robot: Body and drive of every robot.
+        sim: Control step and substeps.
+    """
+
+    def __init__(
+        self,
+        walls: np.ndarray,
+        starts: np.ndarray,
+        max_speeds_mps: np.ndarray,
+        robot: RobotConfig,
+        sim: SimConfig,
+    ) -> None:
+        self.robot = robot
+        self.sim = sim
+        self.num_robots = len(starts)
+        self.limits = DriveLimits.from_config(robot, max_speeds_mps)
+        self._substeps_done = 0
+        self.events: list[ContactEvent] = []
+        self._touching_pairs: set[tuple[int, int]] = set()
+        self._space = pymunk.Space()
+        self._space.damping = 1.0
+        self._space.collision_slop = 1e-3  # metres; pymunk's default (0.1) is meant for pixels
+        self._add_walls(walls)
+        self._bodies = self._add_robots(starts)
+        self._index = {body: i for i, body in enumerate(self._bodies)}
+        self._state_buffer = pymunk.batch.Buffer()
+        self._velocity_buffer = pymunk.batch.Buffer()
+        self._space.on_collision(ROBOT_TYPE, ROBOT_TYPE, begin=self._begin, separate=self._separate)
+        self._space.on_collision(ROBOT_TYPE, WALL_TYPE, begin=self._begin)
+        self._accel_limits = np.stack(
+            (self.limits.max_accel_mps2, self.limits.max_turn_accel_radps2), axis=1
+        )
+        self._read_state()
+        # The batch API also lists the static body (after the robots): its row stays zero.
+        self._velocity_rows = np.zeros((self._rows_in_space, 3))
+        self._velocity_buffer.set_float_buf(self._velocity_rows.reshape(-1))
+
+    def _add_walls(self, walls: np.ndarray) -> None:
+        for a, b in walls:
+            shape = pymunk.Segment(self._space.static_body, tuple(a), tuple(b), 0.0)
+            shape.collision_type = WALL_TYPE
+            shape.friction = 0.5
+            self._space.add(shape)
+
+    def _add_robots(self, starts: np.ndarray) -> list[pymunk.Body]:
+        corners = [tuple(c) for c in footprint_corners(self.robot)]
+        moment = pymunk.moment_for_poly(self.robot.mass_kg, corners)
+        bodies = []
+        for x, y, heading in starts:
+            body = pymunk.Body(self.robot.mass_kg, moment)
+            body.position = (float(x), float(y))
+            body.angle = float(heading)
+            shape = pymunk.Poly(body, corners)
+            shape.collision_type = ROBOT_TYPE
+            shape.friction = 0.5
+            self._space.add(body, shape)
+            bodies.append(body)
+        return bodies
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time, counted in whole substeps so that it never drifts."""
+        return self._substeps_done * self.sim.dt_s / self.sim.substeps
+
+    def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        shape_a, shape_b = arbiter.shapes
+        points = arbiter.contact_point_set.points
+        point = points[0].point_a if points else shape_a.body.position
+        robot = self._index[shape_a.body]
+        other = self._index.get(shape_b.body, -1)
+        if other >= 0:
+            self._touching_pairs.add((min(robot, other), max(robot, other)))
+        self.events.append(ContactEvent(self.time_s, robot, other, (point[0], point[1])))
+
+    def _separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
+        a, b = (self._index[s.body] for s in arbiter.shapes)
+        self._touching_pairs.discard((min(a, b), max(a, b)))
+
+    def _read_state(self) -> None:
+        self._state_buffer.clear()
+        pymunk.batch.get_space_bodies(self._space, _STATE_FIELDS, self._state_buffer)
+        rows = np.frombuffer(self._state_buffer.float_buf(), dtype=np.float64).reshape(-1, 6)
+        self._rows_in_space = len(rows)
+        self._states = rows[: self.num_robots].copy()
+
+    @property
+    def poses(self) -> np.ndarray:
+        """Robot poses ``(N, 3)`` rows ``(x, y, heading)``."""
+        return self._states[:, [1, 2, 0]]
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Robot velocities in the world frame, ``(N, 2)``."""
+        return self._states[:, 3:5].copy()
+
+    @property
+    def turn_rates(self) -> np.ndarray:
+        """Robot angular velocities, ``(N,)``."""
+        return self._states[:, 5].copy()
+
+    def step(self, actions: np.ndarray) -> list[ContactEvent]:
+        """Track the normalized ``actions`` ``(N, 2)`` for one control step; return new contacts."""
+        self.events = []
+        setpoints = actions_to_setpoints(actions, self.robot.drive, self.limits)
+        dt = self.sim.dt_s / self.sim.substeps
+        omni = self.robot.drive == "omni"
+        for _ in range(self.sim.substeps):
+            track_setpoints(
+                self._states, setpoints, omni, self._accel_limits, dt, self._velocity_rows
+            )
+            pymunk.batch.set_space_bodies(self._space, _VELOCITY_FIELDS, self._velocity_buffer)
+            self._space.step(dt)
+            self._substeps_done += 1
+            self._read_state()
+        return self.events
+
+    def touching(self) -> np.ndarray:
+        """Robots currently in contact with another robot, ``(N,)`` bool."""
+        mask = np.zeros(self.num_robots, dtype=bool)
+        for a, b in self._touching_pairs:
+            mask[a] = mask[b] = True
+        return mask
+
+    def disable(self, robot: int) -> None:
+        """Take a robot out of play: it stops and no longer collides (``remove`` finish mode)."""
+        body = self._bodies[robot]
+        for shape in body.shapes:
+            shape.filter = _NO_COLLISION
+        self._touching_pairs = {p for p in self._touching_pairs if robot not in p}

@@ -1,0 +1,137 @@
+"""Open walled arenas: random starts and goals, and the paper's roaming protocol."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from corca_env.config import ConfigError, require
+from corca_env.scenarios.spec import ScenarioSpec, box_walls, facing
+
+
+@dataclass(frozen=True)
+class RandomArenaParams:
+    """Random starts and goals in a square room whose area grows with the robot count.
+
+    Attributes:
+        num_robots: Robot count.
+        side_m: Side of the room for 8 robots; scaled by sqrt(num_robots / 8).
+        clearance_m: Extra gap kept between robots, and to walls, when drawing positions.
+        duration_s: Episode length.
+    """
+
+    num_robots: int = 8
+    side_m: float = 8.0
+    clearance_m: float = 0.3
+    duration_s: float = 60.0
+
+    def __post_init__(self) -> None:
+        require(self.num_robots >= 1, "scenario.params.num_robots", self.num_robots, ">= 1")
+        for name in ("side_m", "duration_s"):
+            require(getattr(self, name) > 0, f"scenario.params.{name}", getattr(self, name), "> 0")
+        require(self.clearance_m >= 0, "scenario.params.clearance_m", self.clearance_m, ">= 0")
+
+
+def _draw_separated(
+    count: int, half: float, min_gap: float, rng: np.random.Generator, label: str
+) -> np.ndarray:
+    """Rejection-sample ``count`` points in ``[-half, half]^2`` at least ``min_gap`` apart."""
+    points = np.empty((0, 2))
+    for _ in range(1000 * count):
+        candidate = rng.uniform(-half, half, 2)
+        if len(points) == 0 or np.min(np.hypot(*(points - candidate).T)) >= min_gap:
+            points = np.vstack((points, candidate))
+            if len(points) == count:
+                return points
+    raise ConfigError(f"random_arena: cannot place {count} {label}s {min_gap:.2f} m apart; enlarge side_m")
+
+
+def build_random_arena(
+    params: RandomArenaParams, robot_radius_m: float, rng: np.random.Generator
+) -> ScenarioSpec:
+    """Seeded random starts, goals and headings, all clear of each other and of the walls."""
+    side = params.side_m * np.sqrt(params.num_robots / 8)
+    half = side / 2
+    inner = half - robot_radius_m - params.clearance_m
+    gap = 2 * robot_radius_m + params.clearance_m
+    starts = _draw_separated(params.num_robots, inner, gap, rng, "start")
+    goals = _draw_separated(params.num_robots, inner, gap, rng, "goal")
+    headings = rng.uniform(-np.pi, np.pi, params.num_robots)
+    return ScenarioSpec(
+        name="random_arena",
+        walls=box_walls(-half, -half, half, half),
+        starts=np.column_stack((starts, headings)),
+        waypoints=goals[:, None, :],
+        max_speeds_mps=np.full(params.num_robots, np.inf),
+        bounds=(-half, -half, half, half),
+        duration_s=params.duration_s,
+        episodic=True,
+    )
+
+
+@dataclass(frozen=True)
+class RoamingParams:
+    """The paper's protocol: robots in a small walled room, each sent to waypoint after waypoint.
+
+    Attributes:
+        num_robots: Robot count; also the number of waypoints, spaced on a circle.
+        side_m: Side of the square room.
+        ring_radius_m: Radius of the waypoint circle.
+        jitter_m: Uniform jitter of the start positions.
+        legs: Length of each robot's pre-drawn waypoint schedule (it then repeats).
+        duration_s: Episode length (the paper: 3600 s).
+    """
+
+    num_robots: int = 8
+    side_m: float = 7.0
+    ring_radius_m: float = 2.7
+    jitter_m: float = 0.05
+    legs: int = 1024
+    duration_s: float = 3600.0
+
+    def __post_init__(self) -> None:
+        require(self.num_robots >= 2, "scenario.params.num_robots", self.num_robots, ">= 2")
+        require(
+            0 < self.ring_radius_m < self.side_m / 2,
+            "scenario.params.ring_radius_m",
+            self.ring_radius_m,
+            f"0 < radius < side_m / 2 = {self.side_m / 2}",
+        )
+        require(self.jitter_m >= 0, "scenario.params.jitter_m", self.jitter_m, ">= 0")
+        require(self.legs >= 2, "scenario.params.legs", self.legs, ">= 2")
+        require(self.duration_s > 0, "scenario.params.duration_s", self.duration_s, "> 0")
+
+
+def build_roaming(
+    params: RoamingParams, robot_radius_m: float, rng: np.random.Generator
+) -> ScenarioSpec:
+    """Robots start on the waypoint circle facing its centre (so facing each other).
+
+    The first goal is the opposite waypoint. Every later leg assigns a fresh random permutation of
+    the waypoints to the robots, never the waypoint a robot has just reached, so robots keep
+    crossing the room and two robots rarely share a target.
+    """
+    n = params.num_robots
+    angles = 2 * np.pi * np.arange(n) / n
+    ring = params.ring_radius_m * np.column_stack((np.cos(angles), np.sin(angles)))
+    schedule = np.empty((n, params.legs), dtype=np.int64)
+    schedule[:, 0] = (np.arange(n) + n // 2) % n
+    for leg in range(1, params.legs):
+        while True:
+            perm = rng.permutation(n)
+            if np.all(perm != schedule[:, leg - 1]):
+                break
+        schedule[:, leg] = perm
+    starts = ring + rng.uniform(-params.jitter_m, params.jitter_m, ring.shape)
+    half = params.side_m / 2
+    return ScenarioSpec(
+        name="roaming",
+        walls=box_walls(-half, -half, half, half),
+        starts=facing(starts, np.zeros_like(starts)),
+        waypoints=ring[schedule],
+        max_speeds_mps=np.full(n, np.inf),
+        bounds=(-half, -half, half, half),
+        duration_s=params.duration_s,
+        episodic=False,
+    )

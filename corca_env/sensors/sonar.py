@@ -1,0 +1,102 @@
+"""The Pioneer 3-AT 16-transducer sonar ring, for all robots in one compiled pass.
+
+Mount poses and headings are ARIA's ``params/p3at.p`` values (shared/P3AT.md): 8 front and 8 rear
+transducers, in ring order. ``single_ray`` casts one ray per transducer (what Stage 4.3 actually
+simulates, so it reproduces the paper); ``cone`` casts ``cone_rays`` rays over the field of view
+and reports the nearest return.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from corca_env.config import SonarConfig
+from corca_env.geometry import cast_rays
+
+MOUNTS_BODY_M = (
+    np.array(
+        [
+            [147, 136], [193, 119], [227, 79], [245, 27],
+            [245, -27], [227, -79], [193, -119], [147, -136],
+            [-144, -136], [-189, -119], [-223, -79], [-241, -27],
+            [-241, 27], [-223, 79], [-189, 119], [-144, 136],
+        ],
+        dtype=float,
+    )
+    / 1000.0
+)  # fmt: skip
+"""Transducer positions in the body frame (x forward, y left), metres, ring order."""
+
+HEADINGS_DEG = np.array(
+    [90, 50, 30, 10, -10, -30, -50, -90, -90, -130, -150, -170, 170, 150, 130, 90], dtype=float
+)
+"""Transducer headings, degrees CCW from forward, ring order."""
+
+NUM_TRANSDUCERS = len(HEADINGS_DEG)
+
+
+class SonarRing:
+    """Computes every robot's 16 sonar ranges from robot poses and the scene's segments.
+
+    Args:
+        config: Model, range limits and noise.
+    """
+
+    def __init__(self, config: SonarConfig) -> None:
+        self.config = config
+        if config.model == "single_ray":
+            offsets = np.zeros(1)
+        else:
+            half = np.radians(config.cone_fov_deg) / 2
+            offsets = np.linspace(-half, half, config.cone_rays)
+        self._rays_per_transducer = len(offsets)
+        angles = np.radians(HEADINGS_DEG)[:, None] + offsets[None, :]
+        self._ray_angles = angles.reshape(-1)  # (16 * k,)
+        self._ray_mounts = np.repeat(MOUNTS_BODY_M, len(offsets), axis=0)  # (16 * k, 2)
+
+    def scan(
+        self,
+        poses: np.ndarray,
+        wall_segments: np.ndarray,
+        robot_segments: np.ndarray,
+        robot_segment_owner: np.ndarray,
+        rng: np.random.Generator,
+    ) -> np.ndarray:
+        """Ranges of every transducer of every robot, shape ``(N, 16)``, metres.
+
+        Args:
+            poses: ``(N, 3)`` rows ``(x, y, heading)``.
+            wall_segments: ``(W, 4)`` rows ``(ax, ay, bx, by)``.
+            robot_segments: Footprint edges of robots that can be seen, ``(M, 4)``.
+            robot_segment_owner: Robot index of each footprint edge, ``(M,)``.
+            rng: Source of noise and dropout draws (only drawn from when they are enabled).
+        """
+        n = len(poses)
+        c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
+        mx, my = self._ray_mounts[None, :, 0], self._ray_mounts[None, :, 1]
+        origins = np.stack((poses[:, 0:1] + c * mx - s * my, poses[:, 1:2] + s * mx + c * my), -1)
+        angles = poses[:, 2:3] + self._ray_angles[None, :]
+        directions = np.stack((np.cos(angles), np.sin(angles)), axis=-1)
+        rays = len(self._ray_angles)
+        owners = np.repeat(np.arange(n), rays)
+        segments = np.concatenate((wall_segments, robot_segments))
+        segment_owner = np.concatenate(
+            (np.full(len(wall_segments), -1, dtype=np.int64), robot_segment_owner)
+        )
+        ranges = cast_rays(
+            origins.reshape(-1, 2),
+            directions.reshape(-1, 2),
+            owners,
+            segments,
+            segment_owner,
+            self.config.range_max_m,
+        ).reshape(n, NUM_TRANSDUCERS, self._rays_per_transducer)
+        return self._apply_noise(ranges.min(axis=2), rng)
+
+    def _apply_noise(self, ranges: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        config = self.config
+        if config.noise_std_m > 0:
+            ranges = ranges + rng.normal(0.0, config.noise_std_m, ranges.shape)
+        if config.dropout_prob > 0:
+            ranges = np.where(rng.random(ranges.shape) < config.dropout_prob, config.range_max_m, ranges)
+        return np.clip(ranges, config.range_min_m, config.range_max_m)
