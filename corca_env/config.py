@@ -25,6 +25,7 @@ class ConfigError(ValueError):
 
 
 def require(ok: bool, path: str, value: object, allowed: str) -> None:
+    """Raise :class:`ConfigError` naming the field, the value and what is allowed unless ``ok``."""
     if not ok:
         raise ConfigError(f"{path}={value!r} is not allowed: expected {allowed}")
 
@@ -114,7 +115,10 @@ class SonarConfig:
 
     def __post_init__(self) -> None:
         require(
-            self.model in ("single_ray", "cone"), "sonar.model", self.model, "'single_ray' or 'cone'"
+            self.model in ("single_ray", "cone"),
+            "sonar.model",
+            self.model,
+            "'single_ray' or 'cone'",
         )
         require(self.range_min_m >= 0, "sonar.range_min_m", self.range_min_m, "a value >= 0")
         require(
@@ -128,9 +132,7 @@ class SonarConfig:
         )
         require(self.cone_rays >= 2, "sonar.cone_rays", self.cone_rays, "an integer >= 2")
         require(self.noise_std_m >= 0, "sonar.noise_std_m", self.noise_std_m, "a value >= 0")
-        require(
-            0 <= self.dropout_prob < 1, "sonar.dropout_prob", self.dropout_prob, "0 <= p < 1"
-        )
+        require(0 <= self.dropout_prob < 1, "sonar.dropout_prob", self.dropout_prob, "0 <= p < 1")
 
 
 @dataclass(frozen=True)
@@ -267,6 +269,8 @@ class EnvConfig:
             ``remove`` (per-agent termination) or ``roam`` (next waypoint on arrival).
         goal_tolerance_m: A robot whose centre is this close to its goal has arrived.
         duration_s: Episode length before truncation; ``None`` takes the scenario's.
+        max_cycles: Truncate after this many control steps instead (PettingZoo's convention);
+            ``None`` uses the duration.
         render_fps: Frames per second of ``human`` rendering and of videos.
     """
 
@@ -281,6 +285,7 @@ class EnvConfig:
     finish_mode: str = "park"
     goal_tolerance_m: float = 0.3
     duration_s: float | None = None
+    max_cycles: int | None = None
     render_fps: int = 10
 
     def __post_init__(self) -> None:
@@ -293,6 +298,8 @@ class EnvConfig:
         require(self.goal_tolerance_m > 0, "goal_tolerance_m", self.goal_tolerance_m, "> 0")
         if self.duration_s is not None:
             require(self.duration_s > 0, "duration_s", self.duration_s, "a value > 0 or null")
+        if self.max_cycles is not None:
+            require(self.max_cycles >= 1, "max_cycles", self.max_cycles, "an integer >= 1 or null")
         require(self.render_fps > 0, "render_fps", self.render_fps, "an integer > 0")
 
 
@@ -304,7 +311,7 @@ def _type_name(tp: object) -> str:
 
 
 def _coerce(tp: Any, value: Any, path: str) -> Any:
-    """Check ``value`` against the annotation ``tp`` and convert it (int -> float, dict -> dataclass)."""
+    """Check ``value`` against the annotation ``tp``; convert int -> float and dict -> dataclass."""
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         args = typing.get_args(tp)
@@ -317,7 +324,7 @@ def _coerce(tp: Any, value: Any, path: str) -> Any:
             return value
         if not isinstance(value, Mapping):
             raise ConfigError(f"{path}={value!r} is not allowed: expected a mapping of fields")
-        return from_dict(tp, value, path)
+        return from_dict(tp, value, f"{path}.")
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{path}={value!r} is not allowed: expected a number")
@@ -348,9 +355,7 @@ def unknown_key_error(key: str, allowed: list[str], path: str) -> ConfigError:
     """Build the error for an unknown key, with a "did you mean" hint when one is close."""
     close = difflib.get_close_matches(key, allowed, n=1)
     hint = f"; did you mean '{close[0]}'?" if close else ""
-    return ConfigError(
-        f"unknown key '{path}{key}'{hint} (allowed: {', '.join(sorted(allowed))})"
-    )
+    return ConfigError(f"unknown key '{path}{key}'{hint} (allowed: {', '.join(sorted(allowed))})")
 
 
 def from_dict(cls: type[T], data: Mapping[str, Any], path: str = "") -> T:
@@ -394,7 +399,7 @@ def deep_merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str
 
 def to_dict(config: object) -> dict[str, Any]:
     """Plain-data view of a config dataclass, for saving the resolved config of a run."""
-    return _plain(dataclasses.asdict(config))  # type: ignore[call-overload, no-any-return]
+    return _plain(dataclasses.asdict(config))  # type: ignore[call-overload]
 
 
 def _plain(value: Any) -> Any:

@@ -1,4 +1,4 @@
-"""Vectorized 2-D geometry: rotations, point-segment distances and the compiled ray caster."""
+"""2-D geometry: point-segment distances and the compiled ray caster of the sensor rings."""
 
 from __future__ import annotations
 
@@ -6,15 +6,8 @@ import numba
 import numpy as np
 
 
-def rotate(vectors: np.ndarray, angles: np.ndarray | float) -> np.ndarray:
-    """Rotate ``(..., 2)`` vectors CCW by ``angles`` (broadcast over the leading axes)."""
-    c, s = np.cos(angles), np.sin(angles)
-    x, y = vectors[..., 0], vectors[..., 1]
-    return np.stack((c * x - s * y, s * x + c * y), axis=-1)
-
-
 def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """Distances between every point ``(P, 2)`` and every segment ``(S, 2, 2)``, shape ``(P, S)``."""
+    """Distances between each point ``(P, 2)`` and each segment ``(S, 2, 2)``, shape ``(P, S)``."""
     a = segments[None, :, 0, :]
     ab = segments[None, :, 1, :] - a
     ap = points[:, None, :] - a
@@ -24,66 +17,81 @@ def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarr
     return np.asarray(np.linalg.norm(points[:, None, :] - closest, axis=-1))
 
 
-def segments_intersect(p: np.ndarray, q: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """Whether each segment ``p[i]-q[i]`` crosses any of ``segments`` ``(S, 2, 2)``; shape ``(P,)``."""
-    if len(segments) == 0:
-        return np.zeros(len(p), dtype=bool)
-    a, b = segments[None, :, 0, :], segments[None, :, 1, :]
-    p, q = p[:, None, :], q[:, None, :]
-
-    def cross(o: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return np.asarray(
-            (u[..., 0] - o[..., 0]) * (v[..., 1] - o[..., 1])
-            - (u[..., 1] - o[..., 1]) * (v[..., 0] - o[..., 0])
-        )
-
-    d1, d2 = cross(a, b, p), cross(a, b, q)
-    d3, d4 = cross(p, q, a), cross(p, q, b)
-    hit = (d1 * d2 < 0) & (d3 * d4 < 0)
-    return np.asarray(hit.any(axis=1))
+@numba.njit(cache=True)
+def _ray_segment(ox: float, oy: float, dx: float, dy: float, seg: np.ndarray, best: float) -> float:
+    """Distance along the ray to segment ``seg`` ``(ax, ay, bx, by)`` if nearer than ``best``."""
+    ax, ay = seg[0], seg[1]
+    ex, ey = seg[2] - ax, seg[3] - ay
+    denom = dx * ey - dy * ex
+    if denom == 0.0:
+        return best
+    wx, wy = ax - ox, ay - oy
+    t = (wx * ey - wy * ex) / denom
+    if t < 0.0 or t >= best:
+        return best
+    u = (wx * dy - wy * dx) / denom
+    return t if 0.0 <= u <= 1.0 else best
 
 
-@numba.njit(cache=True, fastmath=False)
-def cast_rays(
-    origins: np.ndarray,
-    directions: np.ndarray,
-    ray_owner: np.ndarray,
-    segments: np.ndarray,
-    segment_owner: np.ndarray,
+@numba.njit(cache=True)
+def cast_ring(
+    poses: np.ndarray,
+    visible: np.ndarray,
+    mounts: np.ndarray,
+    angles: np.ndarray,
+    walls: np.ndarray,
+    corners: np.ndarray,
+    reach: float,
     max_range: float,
 ) -> np.ndarray:
-    """Distance along each ray to the first segment it hits, or ``max_range``.
+    """Ranges of every ray of every robot's sensor ring to walls and other robots' footprints.
+
+    A robot never sees itself; robots that are not ``visible`` are not seen. Other robots are
+    skipped cheaply when their bounding disc (radius ``reach``) lies beyond the current best hit.
 
     Args:
-        origins: Ray starts, ``(R, 2)``.
-        directions: Unit ray directions, ``(R, 2)``.
-        ray_owner: Robot index of each ray, ``(R,)``; segments of the same owner are ignored, so
-            a robot never sees itself.
-        segments: Segments as ``(S, 4)`` rows ``(ax, ay, bx, by)``.
-        segment_owner: Robot index of each segment, or -1 for walls, ``(S,)``.
-        max_range: Cut-off; rays that hit nothing within it return exactly this value.
+        poses: ``(N, 3)`` rows ``(x, y, heading)``.
+        visible: ``(N,)`` robots that can be seen.
+        mounts: ``(R, 2)`` ray origins in the body frame.
+        angles: ``(R,)`` ray directions in the body frame, radians.
+        walls: ``(W, 4)`` wall segments ``(ax, ay, bx, by)``.
+        corners: ``(4, 2)`` footprint corners in the body frame, in order around the box.
+        reach: Radius of the disc about the centre of rotation that covers the footprint.
+        max_range: Rays that hit nothing within it read exactly this value.
+
+    Returns:
+        ``(N, R)`` distances from each ray's origin.
     """
-    n_rays = origins.shape[0]
-    out = np.full(n_rays, max_range)
-    for r in range(n_rays):
-        ox, oy = origins[r, 0], origins[r, 1]
-        dx, dy = directions[r, 0], directions[r, 1]
-        owner = ray_owner[r]
-        best = max_range
-        for s in range(segments.shape[0]):
-            if segment_owner[s] == owner:
-                continue
-            ax, ay = segments[s, 0], segments[s, 1]
-            ex, ey = segments[s, 2] - ax, segments[s, 3] - ay
-            denom = dx * ey - dy * ex
-            if denom == 0.0:
-                continue
-            wx, wy = ax - ox, ay - oy
-            t = (wx * ey - wy * ex) / denom
-            if t < 0.0 or t >= best:
-                continue
-            u = (wx * dy - wy * dx) / denom
-            if 0.0 <= u <= 1.0:
-                best = t
-        out[r] = best
+    n, rays = poses.shape[0], mounts.shape[0]
+    boxes = np.empty((n, 4, 4))
+    for j in range(n):
+        c, s = np.cos(poses[j, 2]), np.sin(poses[j, 2])
+        for k in range(4):
+            m = (k + 1) % 4
+            boxes[j, k, 0] = poses[j, 0] + c * corners[k, 0] - s * corners[k, 1]
+            boxes[j, k, 1] = poses[j, 1] + s * corners[k, 0] + c * corners[k, 1]
+            boxes[j, k, 2] = poses[j, 0] + c * corners[m, 0] - s * corners[m, 1]
+            boxes[j, k, 3] = poses[j, 1] + s * corners[m, 0] + c * corners[m, 1]
+    out = np.empty((n, rays))
+    for i in range(n):
+        c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
+        for r in range(rays):
+            ox = poses[i, 0] + c * mounts[r, 0] - s * mounts[r, 1]
+            oy = poses[i, 1] + s * mounts[r, 0] + c * mounts[r, 1]
+            dx, dy = np.cos(poses[i, 2] + angles[r]), np.sin(poses[i, 2] + angles[r])
+            best = max_range
+            for w in range(walls.shape[0]):
+                best = _ray_segment(ox, oy, dx, dy, walls[w], best)
+            for j in range(n):
+                if j == i or not visible[j]:
+                    continue
+                qx, qy = poses[j, 0] - ox, poses[j, 1] - oy
+                along = qx * dx + qy * dy
+                if along + reach < 0.0 or along - reach >= best:
+                    continue
+                if abs(qx * dy - qy * dx) > reach:
+                    continue
+                for k in range(4):
+                    best = _ray_segment(ox, oy, dx, dy, boxes[j, k], best)
+            out[i, r] = best
     return out

@@ -13,7 +13,7 @@ from corca_env.data_types import EpisodeSetup, RobotObservation, StepRecord
 from corca_env.envs import observation as obs_encoding
 from corca_env.geometry import point_segment_distance
 from corca_env.metrics import EpisodeMetrics
-from corca_env.physics.robot import footprint_corners, footprint_segments
+from corca_env.physics.robot import footprint_corners
 from corca_env.physics.world import World
 from corca_env.scenarios import ScenarioSpec, build_scenario
 from corca_env.scenarios.registry import scenario_params
@@ -23,7 +23,7 @@ from corca_env.sensors.sonar import SonarRing
 REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt")
 
 
-class CorcaParallelEnv(ParallelEnv):  # type: ignore[misc]
+class CorcaParallelEnv(ParallelEnv):
     """Pioneer 3-AT robots with sonar sharing a walled space, each driving to its goals.
 
     ## Description
@@ -153,7 +153,9 @@ class CorcaParallelEnv(ParallelEnv):  # type: ignore[misc]
         )
         self._wall_rows = self.spec.walls.reshape(-1, 4)
         self._radii = np.full(n, config.robot.radius_m)
-        self._duration_s = config.duration_s or self.spec.duration_s
+        self._max_steps = config.max_cycles or round(
+            (config.duration_s or self.spec.duration_s) / config.sim.dt_s
+        )
         self._leg = np.zeros(n, dtype=np.int64)
         self._goals = self._waypoints[:, 0].copy()
         self._active = np.ones(n, dtype=bool)
@@ -242,7 +244,7 @@ class CorcaParallelEnv(ParallelEnv):  # type: ignore[misc]
         rewards_vec = terms @ self._reward_weights
         live = list(self.agents)
         terminated = self._terminated(arrived)
-        truncated = time_s >= self._duration_s - 1e-9
+        truncated = self._step_count >= self._max_steps
         self._sense()
         observations = self._observations(live)
         rewards, terminations, truncations, infos = {}, {}, {}, {}
@@ -274,13 +276,17 @@ class CorcaParallelEnv(ParallelEnv):  # type: ignore[misc]
 
     def _validate_actions(self, actions: dict[str, Any]) -> np.ndarray:
         if not isinstance(actions, dict):
-            raise ValueError(f"actions must be a dict agent -> action, got {type(actions).__name__}")
+            raise ValueError(
+                f"actions must be a dict agent -> action, got {type(actions).__name__}"
+            )
         commands = np.zeros((self.num_robots, 2))
         live = set(self.agents)
         for agent, action in actions.items():
             if agent not in live:
                 state = "unknown" if agent not in self._agent_index else "not live"
-                raise ValueError(f"action for {state} agent {agent!r}: live agents are {self.agents}")
+                raise ValueError(
+                    f"action for {state} agent {agent!r}: live agents are {self.agents}"
+                )
             value = np.asarray(action, dtype=float)
             if value.shape != (2,):
                 raise ValueError(
@@ -325,14 +331,16 @@ class CorcaParallelEnv(ParallelEnv):  # type: ignore[misc]
         world = self._world
         poses = world.poses
         visible = self._active
-        owners = np.repeat(np.arange(self.num_robots), 4)
-        rows = np.repeat(visible, 4)
-        robot_segments = footprint_segments(self._corners, poses)
         self._poses = poses
         self._velocities = world.velocities
         self._turn_rates = world.turn_rates
         self._sonar_m = self._sonar.scan(
-            poses, self._wall_rows, robot_segments[rows], owners[rows], self._sensor_rng
+            poses,
+            visible,
+            self._wall_rows,
+            self._corners,
+            self.config.robot.radius_m,
+            self._sensor_rng,
         )
         self._neighbors: PerceivedNeighbors = self._perception.perceive(
             poses[:, :2], self._velocities, self._radii, visible, self.spec.walls, self._sensor_rng
@@ -403,7 +411,7 @@ class CorcaParallelEnv(ParallelEnv):  # type: ignore[misc]
         return dict(self._metrics.summary())
 
     def render(self) -> np.ndarray | None:
-        """Draw the scene: ``rgb_array`` returns an ``(H, W, 3)`` image, ``human`` opens a window."""
+        """Draw the scene: ``rgb_array`` returns an ``(H, W, 3)`` image, ``human`` a window."""
         if self.render_mode is None:
             return None
         if self._renderer is None:

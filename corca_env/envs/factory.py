@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from pettingzoo.utils import parallel_to_aec
@@ -12,31 +13,42 @@ from corca_env.envs.corca_env import CorcaParallelEnv
 from corca_env.scenarios import scenario_file_config, scenario_names
 
 
-def resolve_config(scenario: str = "antipodal", **overrides: Any) -> EnvConfig:
-    """The :class:`EnvConfig` of a registered scenario with ``overrides`` merged in.
+def resolve_config(
+    scenario: str = "antipodal",
+    scenario_params: Mapping[str, Any] | None = None,
+    **overrides: Any,
+) -> EnvConfig:
+    """The :class:`EnvConfig` of a registered scenario with overrides merged in.
 
     Args:
         scenario: Registered scenario name (see :func:`corca_env.scenarios.scenario_names`).
+        scenario_params: Values merged into the scenario builder's params (``{"num_robots": 16}``).
         **overrides: Top-level :class:`EnvConfig` fields; mappings merge into the scenario's
-            values (``robot={"drive": "omni"}``, ``scenario={"params": {"num_robots": 16}}``).
+            values (``robot={"drive": "omni"}``).
 
     Raises:
         ConfigError: On an unknown scenario, key or value, naming its dotted path.
     """
-    data = deep_merge(scenario_file_config(scenario), overrides)
-    return from_dict(EnvConfig, data)
+    data = scenario_file_config(scenario)
+    if scenario_params:
+        data = deep_merge(data, {"scenario": {"params": dict(scenario_params)}})
+    return from_dict(EnvConfig, deep_merge(data, overrides))
 
 
 def parallel_env(
     scenario: str = "antipodal",
     render_mode: str | None = None,
     config: EnvConfig | None = None,
+    scenario_params: Mapping[str, Any] | None = None,
     **overrides: Any,
 ) -> CorcaParallelEnv:
-    """A PettingZoo parallel env of a registered scenario (or of an explicit ``config``)."""
-    if config is not None and overrides:
+    """A PettingZoo parallel env of a registered scenario (or of an explicit ``config``).
+
+    See :func:`resolve_config` for ``scenario_params`` and ``overrides``.
+    """
+    if config is not None and (overrides or scenario_params):
         raise ValueError(f"pass either config or overrides, not both (got {sorted(overrides)})")
-    resolved = config or resolve_config(scenario, **overrides)
+    resolved = config or resolve_config(scenario, scenario_params, **overrides)
     return CorcaParallelEnv(resolved, render_mode=render_mode, scenario_id=scenario)
 
 

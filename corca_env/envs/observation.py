@@ -34,7 +34,14 @@ def frame_size(config: EnvConfig) -> int:
 def feature_names(config: EnvConfig) -> list[str]:
     """Names of the entries of one frame, in order."""
     names = [f"sonar_{i}" for i in range(NUM_TRANSDUCERS)]
-    names += ["goal_distance", "goal_cos", "goal_sin", "speed_forward", "speed_sideways", "turn_rate"]
+    names += [
+        "goal_distance",
+        "goal_cos",
+        "goal_sin",
+        "speed_forward",
+        "speed_sideways",
+        "turn_rate",
+    ]
     for k in range(config.observation.neighbors):
         names += [f"nb{k}_{f}" for f in ("px", "py", "vx", "vy", "present")]
     return names

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 from collections import deque
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -41,17 +41,19 @@ class Renderer:
     """
 
     def __init__(self, mode: str, fps: int) -> None:
-        if mode == "rgb_array" and "DISPLAY" not in os.environ:
-            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+        if "DISPLAY" not in os.environ and "WAYLAND_DISPLAY" not in os.environ:
+            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # headless: draw off-screen
         os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
         try:
             import pygame
         except ImportError as err:  # pragma: no cover - depends on the install
-            raise ImportError("rendering needs the render extra: pip install 'corca-env[render]'") from err
+            raise ImportError(
+                "rendering needs the render extra: pip install 'corca-env[render]'"
+            ) from err
         self._pg = pygame
         self.mode = mode
         self.fps = fps
-        self._window: object | None = None
+        self._window: Any = None
         self._clock = pygame.time.Clock()
         self._trails: list[deque[tuple[int, int]]] = []
 
@@ -59,7 +61,9 @@ class Renderer:
         """Forget the trails of the previous episode."""
         self._trails = []
 
-    def _to_px(self, xy: np.ndarray, bounds: tuple[float, float, float, float], height: int) -> np.ndarray:
+    def _to_px(
+        self, xy: np.ndarray, bounds: tuple[float, float, float, float], height: int
+    ) -> np.ndarray:
         return np.column_stack(
             ((xy[:, 0] - bounds[0]) * PIXELS_PER_M, height - (xy[:, 1] - bounds[1]) * PIXELS_PER_M)
         ).astype(int)
@@ -67,7 +71,8 @@ class Renderer:
     def draw(self, env: CorcaParallelEnv) -> np.ndarray | None:
         """Draw the current state; return the RGB image in ``rgb_array`` mode."""
         pg = self._pg
-        bounds = tuple(b + m for b, m in zip(env.spec.bounds, (-0.5, -0.5, 0.5, 0.5), strict=True))
+        x0, y0, x1, y1 = env.spec.bounds
+        bounds = (x0 - 0.5, y0 - 0.5, x1 + 0.5, y1 + 0.5)
         width = int((bounds[2] - bounds[0]) * PIXELS_PER_M)
         height = int((bounds[3] - bounds[1]) * PIXELS_PER_M)
         surface = pg.Surface((width, height))
@@ -99,7 +104,7 @@ class Renderer:
             if self._window is None:
                 pg.display.init()
                 self._window = pg.display.set_mode((width, height))
-            self._window.blit(surface, (0, 0))  # type: ignore[attr-defined]
+            self._window.blit(surface, (0, 0))
             pg.event.pump()
             pg.display.flip()
             self._clock.tick(self.fps)

@@ -30,7 +30,7 @@ def footprint_corners(robot: RobotConfig) -> np.ndarray:
 
 
 def footprint_segments(corners_body: np.ndarray, poses: np.ndarray) -> np.ndarray:
-    """Edges of every robot's footprint in the world frame, ``(N * 4, 4)`` rows ``(ax, ay, bx, by)``.
+    """Edges of every footprint in the world frame, ``(N * 4, 4)`` rows ``(ax, ay, bx, by)``.
 
     Args:
         corners_body: Footprint corners, ``(4, 2)``.

@@ -62,18 +62,31 @@ class World:
         self._space.collision_slop = 1e-3  # metres; pymunk's default (0.1) is meant for pixels
         self._add_walls(walls)
         self._bodies = self._add_robots(starts)
-        self._index = {body: i for i, body in enumerate(self._bodies)}
-        self._state_buffer = pymunk.batch.Buffer()
-        self._velocity_buffer = pymunk.batch.Buffer()
+        self._index = {shape: i for i, body in enumerate(self._bodies) for shape in body.shapes}
         self._space.on_collision(ROBOT_TYPE, ROBOT_TYPE, begin=self._begin, separate=self._separate)
         self._space.on_collision(ROBOT_TYPE, WALL_TYPE, begin=self._begin)
         self._accel_limits = np.stack(
             (self.limits.max_accel_mps2, self.limits.max_turn_accel_radps2), axis=1
         )
+        self._make_buffers()
+
+    def _make_buffers(self) -> None:
+        """Create the batch I/O buffers (C data: rebuilt after unpickling, never pickled)."""
+        self._state_buffer = pymunk.batch.Buffer()
         self._read_state()
         # The batch API also lists the static body (after the robots): its row stays zero.
         self._velocity_rows = np.zeros((self._rows_in_space, 3))
+        self._velocity_buffer = pymunk.batch.Buffer()
         self._velocity_buffer.set_float_buf(self._velocity_rows.reshape(-1))
+
+    def __getstate__(self) -> dict[str, object]:
+        state = dict(self.__dict__)
+        del state["_state_buffer"], state["_velocity_buffer"]
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self._make_buffers()
 
     def _add_walls(self, walls: np.ndarray) -> None:
         for a, b in walls:
@@ -105,15 +118,15 @@ class World:
     def _begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         shape_a, shape_b = arbiter.shapes
         points = arbiter.contact_point_set.points
-        point = points[0].point_a if points else shape_a.body.position
-        robot = self._index[shape_a.body]
-        other = self._index.get(shape_b.body, -1)
+        robot = self._index[shape_a]
+        other = self._index.get(shape_b, -1)
+        point = points[0].point_a if points else self._bodies[robot].position
         if other >= 0:
             self._touching_pairs.add((min(robot, other), max(robot, other)))
         self.events.append(ContactEvent(self.time_s, robot, other, (point[0], point[1])))
 
     def _separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
-        a, b = (self._index[s.body] for s in arbiter.shapes)
+        a, b = (self._index.get(s, -1) for s in arbiter.shapes)
         self._touching_pairs.discard((min(a, b), max(a, b)))
 
     def _read_state(self) -> None:

@@ -44,7 +44,9 @@ def _draw_separated(
             points = np.vstack((points, candidate))
             if len(points) == count:
                 return points
-    raise ConfigError(f"random_arena: cannot place {count} {label}s {min_gap:.2f} m apart; enlarge side_m")
+    raise ConfigError(
+        f"random_arena: cannot place {count} {label}s {min_gap:.2f} m apart; enlarge side_m"
+    )
 
 
 def build_random_arena(

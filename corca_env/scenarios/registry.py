@@ -12,7 +12,14 @@ from typing import Any
 
 import numpy as np
 
-from corca_env.config import ConfigError, ScenarioConfig, configs_dir, from_dict, load_yaml, unknown_key_error
+from corca_env.config import (
+    ConfigError,
+    ScenarioConfig,
+    configs_dir,
+    from_dict,
+    load_yaml,
+    unknown_key_error,
+)
 from corca_env.scenarios import antipodal, arena, corridors, rooms
 from corca_env.scenarios.spec import ScenarioSpec
 
@@ -62,6 +69,8 @@ def build_scenario(
     _, build = BUILDERS[config.name]
     spec = build(params, robot_radius_m, rng)
     if spec.num_robots != params.num_robots:
-        raise ConfigError(f"scenario '{config.name}' built {spec.num_robots} robots, not {params.num_robots}")
+        raise ConfigError(
+            f"scenario '{config.name}' built {spec.num_robots} robots, not {params.num_robots}"
+        )
     spec.validate(robot_radius_m)
     return spec

@@ -55,7 +55,9 @@ def build_crossing(
     starts = unit * dist[:, None]
     goals = -starts
     w, length = params.arm_width_m / 2, params.arm_length_m
-    walls = _crossing_walls(w, length) if params.walled else box_walls(-length, -length, length, length)
+    walls = (
+        _crossing_walls(w, length) if params.walled else box_walls(-length, -length, length, length)
+    )
     return ScenarioSpec(
         name="crossing",
         walls=walls,
@@ -76,7 +78,9 @@ def _crossing_walls(w: float, length: float) -> np.ndarray:
         segments.append((corner, (sx * length, sy * w)))
     for angle in np.arange(4) * np.pi / 2:
         c, s = np.cos(angle), np.sin(angle)
-        segments.append(((c * length - s * w, s * length + c * w), (c * length + s * w, s * length - c * w)))
+        segments.append(
+            ((c * length - s * w, s * length + c * w), (c * length + s * w, s * length - c * w))
+        )
     return np.array(segments, dtype=float)
 
 

@@ -57,15 +57,17 @@ class ScenarioSpec:
         """
         n = self.num_robots
         if n < 1:
-            raise ConfigError(f"scenario '{self.name}': num_robots={n} is not allowed: expected >= 1")
+            raise ConfigError(
+                f"scenario '{self.name}': num_robots={n} is not allowed: expected >= 1"
+            )
         xy = self.starts[:, :2]
         gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
         np.fill_diagonal(gap, np.inf)
         i, j = np.unravel_index(np.argmin(gap), gap.shape)
         if gap[i, j] < 2 * radius_m:
             raise ConfigError(
-                f"scenario '{self.name}': starts of robot_{i} {xy[i].round(3).tolist()} and robot_{j} "
-                f"{xy[j].round(3).tolist()} overlap: centres {gap[i, j]:.3f} m apart, "
+                f"scenario '{self.name}': starts of robot_{i} {xy[i].round(3).tolist()} and "
+                f"robot_{j} {xy[j].round(3).tolist()} overlap: centres {gap[i, j]:.3f} m apart, "
                 f"need >= {2 * radius_m:.3f} m"
             )
         if len(self.walls) == 0:
@@ -75,8 +77,8 @@ class ScenarioSpec:
             k = int(np.argmin(clearance))
             if clearance[k] < radius_m:
                 raise ConfigError(
-                    f"scenario '{self.name}': {label} of robot_{k} {points[k].round(3).tolist()} is "
-                    f"inside a wall: clearance {clearance[k]:.3f} m, need >= {radius_m:.3f} m"
+                    f"scenario '{self.name}': {label} of robot_{k} {points[k].round(3).tolist()} "
+                    f"is inside a wall: clearance {clearance[k]:.3f} m, need >= {radius_m:.3f} m"
                 )
 
 

@@ -10,10 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
+import numba
 import numpy as np
 
 from corca_env.config import PerceptionConfig
-from corca_env.geometry import segments_intersect
 
 
 @dataclass(frozen=True)
@@ -75,36 +75,92 @@ class RangePerception:
         rng: np.random.Generator,
     ) -> PerceivedNeighbors:
         """See :meth:`NeighborPerception.perceive`."""
-        n = len(positions)
-        rel = positions[None, :, :] - positions[:, None, :]  # rel[i, j] = p_j - p_i
-        dist = np.hypot(rel[..., 0], rel[..., 1])
-        seen = (dist <= self.config.range_m) & visible[None, :] & visible[:, None]
-        np.fill_diagonal(seen, False)
-        if self.config.line_of_sight and len(walls):
-            i, j = np.nonzero(seen)
-            blocked = segments_intersect(positions[i], positions[j], walls)
-            seen[i[blocked], j[blocked]] = False
-        key = np.where(seen, dist, np.inf)
-        order = np.argsort(key, axis=1, kind="stable")[:, : n - 1]
-        counts = seen.sum(axis=1)
-        rows = np.arange(n)[:, None]
-        table = np.concatenate(
-            (
-                rel[rows, order],
-                np.broadcast_to(velocities[None, :, :], (n, n, 2))[rows, order],
-                radii[order][..., None],
-            ),
-            axis=-1,
+        table, counts = _neighbor_table(
+            positions,
+            velocities,
+            radii,
+            visible,
+            walls.reshape(-1, 4),
+            self.config.range_m,
+            self.config.line_of_sight,
         )
-        table = self._add_noise(table, rng)
-        table[np.arange(n - 1)[None, :] >= counts[:, None]] = 0.0
-        return PerceivedNeighbors(table=table, counts=counts)
+        return PerceivedNeighbors(table=self._add_noise(table, counts, rng), counts=counts)
 
-    def _add_noise(self, table: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        if self.config.position_noise_std_m > 0:
-            table[..., 0:2] += rng.normal(0.0, self.config.position_noise_std_m, table[..., 0:2].shape)
-        if self.config.velocity_noise_std_mps > 0:
-            table[..., 2:4] += rng.normal(
-                0.0, self.config.velocity_noise_std_mps, table[..., 2:4].shape
-            )
+    def _add_noise(
+        self, table: np.ndarray, counts: np.ndarray, rng: np.random.Generator
+    ) -> np.ndarray:
+        """Add seeded Gaussian noise to the perceived positions and velocities (padding stays 0)."""
+        config = self.config
+        if config.position_noise_std_m == 0 and config.velocity_noise_std_mps == 0:
+            return table
+        noise = rng.normal(0.0, 1.0, table[..., :4].shape)
+        noise[..., :2] *= config.position_noise_std_m
+        noise[..., 2:] *= config.velocity_noise_std_mps
+        noise[np.arange(table.shape[1])[None, :] >= counts[:, None]] = 0.0
+        table[..., :4] += noise
         return table
+
+
+@numba.njit(cache=True)
+def _blocked(ax: float, ay: float, bx: float, by: float, walls: np.ndarray) -> bool:
+    """Whether the segment a-b properly crosses any wall."""
+    for w in range(walls.shape[0]):
+        px, py, qx, qy = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
+        d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
+        d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
+        d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+        d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+        if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _neighbor_table(
+    positions: np.ndarray,
+    velocities: np.ndarray,
+    radii: np.ndarray,
+    visible: np.ndarray,
+    walls: np.ndarray,
+    range_m: float,
+    line_of_sight: bool,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact perceived-neighbour table and counts (see :class:`PerceivedNeighbors`)."""
+    n = positions.shape[0]
+    table = np.zeros((n, max(n - 1, 0), 5))
+    counts = np.zeros(n, dtype=np.int64)
+    dist = np.empty(n)
+    for i in range(n):
+        if not visible[i]:
+            continue
+        k = 0
+        order = np.empty(n, dtype=np.int64)
+        for j in range(n):
+            if j == i or not visible[j]:
+                continue
+            dx, dy = positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1]
+            d = np.sqrt(dx * dx + dy * dy)
+            if d > range_m:
+                continue
+            if line_of_sight and _blocked(
+                positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1], walls
+            ):
+                continue
+            # insertion into the list sorted by distance (ties keep index order)
+            slot = k
+            while slot > 0 and dist[slot - 1] > d:
+                dist[slot] = dist[slot - 1]
+                order[slot] = order[slot - 1]
+                slot -= 1
+            dist[slot] = d
+            order[slot] = j
+            k += 1
+        counts[i] = k
+        for slot in range(k):
+            j = order[slot]
+            table[i, slot, 0] = positions[j, 0] - positions[i, 0]
+            table[i, slot, 1] = positions[j, 1] - positions[i, 1]
+            table[i, slot, 2] = velocities[j, 0]
+            table[i, slot, 3] = velocities[j, 1]
+            table[i, slot, 4] = radii[j]
+    return table, counts

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from corca_env.config import SonarConfig
-from corca_env.geometry import cast_rays
+from corca_env.geometry import cast_ring
 
 MOUNTS_BODY_M = (
     np.array(
@@ -57,46 +57,42 @@ class SonarRing:
     def scan(
         self,
         poses: np.ndarray,
-        wall_segments: np.ndarray,
-        robot_segments: np.ndarray,
-        robot_segment_owner: np.ndarray,
+        visible: np.ndarray,
+        wall_rows: np.ndarray,
+        corners_body: np.ndarray,
+        reach_m: float,
         rng: np.random.Generator,
     ) -> np.ndarray:
         """Ranges of every transducer of every robot, shape ``(N, 16)``, metres.
 
         Args:
             poses: ``(N, 3)`` rows ``(x, y, heading)``.
-            wall_segments: ``(W, 4)`` rows ``(ax, ay, bx, by)``.
-            robot_segments: Footprint edges of robots that can be seen, ``(M, 4)``.
-            robot_segment_owner: Robot index of each footprint edge, ``(M,)``.
+            visible: ``(N,)`` robots that can be seen (removed robots cannot).
+            wall_rows: ``(W, 4)`` wall segments ``(ax, ay, bx, by)``.
+            corners_body: ``(4, 2)`` footprint corners in the body frame.
+            reach_m: Radius of the disc about the centre of rotation that covers the footprint.
             rng: Source of noise and dropout draws (only drawn from when they are enabled).
         """
-        n = len(poses)
-        c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
-        mx, my = self._ray_mounts[None, :, 0], self._ray_mounts[None, :, 1]
-        origins = np.stack((poses[:, 0:1] + c * mx - s * my, poses[:, 1:2] + s * mx + c * my), -1)
-        angles = poses[:, 2:3] + self._ray_angles[None, :]
-        directions = np.stack((np.cos(angles), np.sin(angles)), axis=-1)
-        rays = len(self._ray_angles)
-        owners = np.repeat(np.arange(n), rays)
-        segments = np.concatenate((wall_segments, robot_segments))
-        segment_owner = np.concatenate(
-            (np.full(len(wall_segments), -1, dtype=np.int64), robot_segment_owner)
-        )
-        ranges = cast_rays(
-            origins.reshape(-1, 2),
-            directions.reshape(-1, 2),
-            owners,
-            segments,
-            segment_owner,
+        ranges = cast_ring(
+            poses,
+            visible,
+            self._ray_mounts,
+            self._ray_angles,
+            wall_rows,
+            corners_body,
+            reach_m,
             self.config.range_max_m,
-        ).reshape(n, NUM_TRANSDUCERS, self._rays_per_transducer)
-        return self._apply_noise(ranges.min(axis=2), rng)
+        )
+        if self._rays_per_transducer > 1:
+            ranges = ranges.reshape(len(poses), NUM_TRANSDUCERS, self._rays_per_transducer).min(2)
+        return self._apply_noise(ranges, rng)
 
     def _apply_noise(self, ranges: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         config = self.config
         if config.noise_std_m > 0:
             ranges = ranges + rng.normal(0.0, config.noise_std_m, ranges.shape)
         if config.dropout_prob > 0:
-            ranges = np.where(rng.random(ranges.shape) < config.dropout_prob, config.range_max_m, ranges)
+            ranges = np.where(
+                rng.random(ranges.shape) < config.dropout_prob, config.range_max_m, ranges
+            )
         return np.clip(ranges, config.range_min_m, config.range_max_m)

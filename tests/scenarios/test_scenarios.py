@@ -1,0 +1,67 @@
+import numpy as np
+import pytest
+
+from corca_env.config import ConfigError, RobotConfig, ScenarioConfig
+from corca_env.scenarios import build_scenario, scenario_file_config, scenario_names
+
+RADIUS = RobotConfig().radius_m
+
+
+def _spec(name: str, seed: int = 0, **params: object):
+    data = scenario_file_config(name)["scenario"]
+    config = ScenarioConfig(name=data["name"], params={**data.get("params", {}), **params})
+    return build_scenario(config, RADIUS, np.random.default_rng(seed))
+
+
+def test_all_registered_scenarios_are_present() -> None:
+    assert set(scenario_names()) >= {
+        "antipodal", "antipodal_jittered", "corridor_headon", "crossing",
+        "doorway", "overtaking", "random_arena", "roaming",
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize("name", scenario_names())
+def test_scenarios_are_valid_and_seeded(name: str) -> None:
+    a, b = _spec(name, seed=3), _spec(name, seed=3)
+    assert a.num_robots == 8
+    np.testing.assert_array_equal(a.starts, b.starts)
+    np.testing.assert_array_equal(a.waypoints, b.waypoints)
+
+
+def test_antipodal_exact_is_symmetric_and_jittered_is_not() -> None:
+    exact = _spec("antipodal")
+    np.testing.assert_allclose(exact.waypoints[:, 0], -exact.starts[:, :2], atol=1e-12)
+    jittered = _spec("antipodal_jittered", seed=1)
+    assert not np.allclose(jittered.starts[:, :2], exact.starts[:, :2])
+    assert np.max(np.abs(jittered.starts[:, :2] - exact.starts[:, :2])) <= 0.05
+
+
+def test_robot_count_is_configurable() -> None:
+    assert _spec("random_arena", num_robots=32).num_robots == 32
+    assert _spec("crossing", num_robots=12).num_robots == 12
+
+
+def test_roaming_schedule_never_repeats_a_waypoint_back_to_back() -> None:
+    spec = _spec("roaming")
+    assert not spec.episodic and spec.duration_s == 3600.0
+    same = np.all(spec.waypoints[:, 1:] == spec.waypoints[:, :-1], axis=-1)
+    assert not same.any()
+
+
+def test_overtaking_has_mixed_speeds_and_reversed_goal_order() -> None:
+    spec = _spec("overtaking")
+    assert spec.max_speeds_mps[0] == 0.3 and np.isinf(spec.max_speeds_mps[-1])
+    order_start = np.argsort(spec.starts[:, 0])
+    order_goal = np.argsort(spec.waypoints[:, 0, 0])
+    np.testing.assert_array_equal(order_start, order_goal[::-1])
+
+
+def test_doorway_gap_admits_one_robot_not_two() -> None:
+    spec = _spec("doorway")
+    gap = spec.walls[-1, 0, 1] - spec.walls[-2, 1, 1]
+    assert 2 * RADIUS < gap < 4 * RADIUS
+
+
+def test_bad_params_are_rejected_with_field() -> None:
+    with pytest.raises(ConfigError, match=r"scenario\.params\.num_robots=6"):
+        _spec("crossing", num_robots=6)
