@@ -39,6 +39,8 @@ class RobotObservation:
         max_accel_mps2: Own linear acceleration bound.
         drive: ``diff`` or ``omni``.
         dt_s: Control step.
+        flat: The same observation as the env's flat RL vector (frames stacked), so that learned
+            policies act on exactly what they were trained on; ``None`` where no env made it.
     """
 
     time_s: float
@@ -57,6 +59,7 @@ class RobotObservation:
     max_accel_mps2: float
     drive: str
     dt_s: float
+    flat: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

@@ -218,20 +218,19 @@ class CorcaParallelEnv(ParallelEnv):
         self._handle_arrivals(arrived)
         self._distances = self._goal_distances()
         at_goal = self._parked.copy()
-        flags = self._metrics.update(
-            StepRecord(
-                time_s=time_s,
-                positions_world=self._world.poses[:, :2],
-                velocities_world=self._world.velocities,
-                goals_world=self._goals.copy(),
-                at_goal=at_goal,
-                active=self._active.copy(),
-                arrived=arrived,
-                touching=self._world.touching(),
-                new_robot_contacts=robot_contacts,
-                new_wall_contacts=wall_contacts,
-            )
+        self.last_record = StepRecord(
+            time_s=time_s,
+            positions_world=self._world.poses[:, :2],
+            velocities_world=self._world.velocities,
+            goals_world=self._goals.copy(),
+            at_goal=at_goal,
+            active=self._active.copy(),
+            arrived=arrived,
+            touching=self._world.touching(),
+            new_robot_contacts=robot_contacts,
+            new_wall_contacts=wall_contacts,
         )
+        flags = self._metrics.update(self.last_record)
         terms = np.column_stack(
             (
                 progress,
@@ -374,14 +373,31 @@ class CorcaParallelEnv(ParallelEnv):
         """The structured observation of one robot, for scripted policies.
 
         It holds only what that robot senses or knows of itself: odometry, goal, sonar, the
-        perceived neighbours and the known walls within ``perception.wall_range_m``.
+        perceived neighbours, the known walls within ``perception.wall_range_m`` and the flat RL
+        vector of the same step.
         """
         i = self._check_agent(agent)
-        limits = self._world.limits
+        return self._robot_observation(i, self._near_walls()[i])
+
+    def robot_observations(self) -> dict[str, RobotObservation]:
+        """Structured observations of every live agent (walls sorted out in one pass)."""
+        near = self._near_walls()
+        return {
+            a: self._robot_observation(self._agent_index[a], near[self._agent_index[a]])
+            for a in self.agents
+        }
+
+    def _near_walls(self) -> np.ndarray:
+        """``(N, W)`` mask of the walls within each robot's wall range."""
         walls = self.spec.walls
-        if len(walls):
-            near = point_segment_distance(self._poses[i : i + 1, :2], walls)[0]
-            walls = walls[near <= self.config.perception.wall_range_m]
+        if len(walls) == 0:
+            return np.zeros((self.num_robots, 0), dtype=bool)
+        distances = point_segment_distance(self._poses[:, :2], walls)
+        return distances <= self.config.perception.wall_range_m
+
+    def _robot_observation(self, i: int, near_walls: np.ndarray) -> RobotObservation:
+        limits = self._world.limits
+        assert self._frames is not None
         return RobotObservation(
             time_s=self._step_count * self.config.sim.dt_s,
             position_world=self._poses[i, :2].copy(),
@@ -392,20 +408,22 @@ class CorcaParallelEnv(ParallelEnv):
             at_goal=bool(self._distances[i] <= self.config.goal_tolerance_m),
             sonar_ranges_m=self._sonar_m[i].copy(),
             neighbors=self._neighbors.of(i).copy(),
-            walls=walls,
+            walls=self.spec.walls[near_walls],
             radius_m=float(self._radii[i]),
             max_speed_mps=float(limits.max_speed_mps[i]),
             max_turn_rate_radps=float(limits.max_turn_rate_radps[i]),
             max_accel_mps2=float(limits.max_accel_mps2[i]),
             drive=self.config.robot.drive,
             dt_s=self.config.sim.dt_s,
+            flat=self._frames[i].copy(),
         )
 
-    def robot_observations(self) -> dict[str, RobotObservation]:
-        """Structured observations of every live agent."""
-        return {agent: self.robot_observation(agent) for agent in self.agents}
-
     # ------------------------------------------------------------------ metrics and rendering
+    @property
+    def episode_setup(self) -> EpisodeSetup:
+        """The static facts of the current episode that the metrics use (for episode logs)."""
+        return self._metrics.setup
+
     def episode_summary(self) -> dict[str, Any]:
         """The episode's metrics so far (the same numbers for every policy)."""
         return dict(self._metrics.summary())

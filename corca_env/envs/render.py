@@ -26,14 +26,15 @@ SONAR = (255, 170, 80)
 TRAIL = (190, 190, 210)
 
 
-def _robot_colour(index: int, count: int) -> tuple[int, int, int]:
-    hue = index / max(count, 1)
-    rgb = np.clip(np.abs(np.array([hue * 6 - 3, 2 - hue * 6, 2 - abs(hue * 6 - 4)])) * 180, 0, 200)
-    return int(rgb[0]), int(rgb[1]), int(rgb[2])
+PALETTE = (
+    (31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
+    (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207),
+)  # fmt: skip
+"""Matplotlib's tab10 colours, cycled over the robots."""
 
 
 class Renderer:
-    """Draws a :class:`CorcaParallelEnv` frame by frame.
+    """Draws a :class:`CorcaParallelEnv` frame by frame (sonar rays only where they echo).
 
     Args:
         mode: ``rgb_array`` or ``human``.
@@ -88,7 +89,7 @@ class Renderer:
         self._draw_sonar(surface, env, px)
         boxes = footprint_segments(env._corners, poses).reshape(n, 4, 4)[:, :, :2]
         for i in range(n):
-            colour = _robot_colour(i, n)
+            colour = PALETTE[i % len(PALETTE)]
             self._trails[i].append(tuple(centres[i]))
             if len(self._trails[i]) > 1:
                 pg.draw.lines(surface, TRAIL, False, list(self._trails[i]), 2)
@@ -121,7 +122,8 @@ class Renderer:
         ex, ey = ox + ranges * np.cos(angles), oy + ranges * np.sin(angles)
         starts = px(np.stack((ox, oy), -1))  # type: ignore[operator]
         ends = px(np.stack((ex, ey), -1))  # type: ignore[operator]
-        for a, b in zip(starts, ends, strict=True):
+        echoes = ranges < env.config.sonar.range_max_m
+        for a, b in zip(starts[echoes.reshape(-1)], ends[echoes.reshape(-1)], strict=True):
             pg.draw.line(surface, SONAR, a, b, 1)
 
     def close(self) -> None:
