@@ -1,0 +1,57 @@
+"""Goal seeking without avoidance: the preferred velocity every reference policy starts from."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from corca_env.data_types import RobotObservation
+from corca_env.policies.drive import velocity_to_action
+
+
+def preferred_velocity(
+    position: ArrayLike, goal: ArrayLike, max_speed: float, slowdown_dist_m: float
+) -> np.ndarray:
+    """Full speed straight to the goal, slowing linearly inside ``slowdown_dist_m``, 0 at it.
+
+    Args:
+        position: Own position, world frame.
+        goal: Goal position, world frame.
+        max_speed: Cruise speed.
+        slowdown_dist_m: Distance below which the speed is ``max_speed * dist / slowdown_dist_m``
+            (0 = no slowdown).
+    """
+    delta = np.asarray(goal, dtype=np.float64) - np.asarray(position, dtype=np.float64)
+    dist = math.hypot(delta[0], delta[1])
+    if dist == 0.0:
+        return np.zeros(2)
+    speed = max_speed if dist >= slowdown_dist_m else max_speed * dist / slowdown_dist_m
+    return np.asarray(delta * (speed / dist), dtype=np.float64)
+
+
+class GoalSeekPolicy:
+    """Drives straight to the goal at the robot's speed limit, ignoring everything else.
+
+    Args:
+        slowdown_dist_m: Slow-down distance of :func:`preferred_velocity`.
+    """
+
+    def __init__(self, slowdown_dist_m: float = 1.0) -> None:
+        if not slowdown_dist_m >= 0:
+            raise ValueError(f"slowdown_dist_m={slowdown_dist_m!r}: expected a value >= 0")
+        self.slowdown_dist_m = slowdown_dist_m
+
+    def reset(self, seed: int | None = None) -> None:
+        """Nothing to reset: the policy is stateless and deterministic."""
+
+    def act(self, observation: RobotObservation) -> np.ndarray:
+        """Normalized action tracking the preferred velocity on the robot's drive."""
+        pref = preferred_velocity(
+            observation.position_world,
+            observation.goal_world,
+            observation.max_speed_mps,
+            self.slowdown_dist_m,
+        )
+        return velocity_to_action(pref, observation)

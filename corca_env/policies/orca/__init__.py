@@ -1,0 +1,8 @@
+"""ORCA (van den Berg et al., ISRR 2011) as RVO2 implements it: lines, linear programs, policy."""
+
+from corca_env.policies.orca.lines import ObstacleSet
+from corca_env.policies.orca.params import OrcaParams
+from corca_env.policies.orca.policy import OrcaPolicy
+from corca_env.policies.orca.velocity import compute_new_velocities, compute_velocity
+
+__all__ = ["ObstacleSet", "OrcaParams", "OrcaPolicy", "compute_new_velocities", "compute_velocity"]

@@ -1,0 +1,66 @@
+"""Policies by name: ``make_policy("orca", time_horizon=5.0)``.
+
+A plain name maps to a factory taking keyword parameters; a ``prefix:ARG`` name (for example a
+learned model's path) maps to a factory taking ``ARG`` first. Adding a policy is one line in
+:data:`_FACTORIES` or :data:`_PREFIX_FACTORIES`; factories import lazily so that optional
+dependencies load only when used.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Callable
+from typing import Any
+
+from corca_env.policies.base import Policy
+
+
+def _orca(**params: Any) -> Policy:
+    from corca_env.policies.orca import OrcaParams, OrcaPolicy
+
+    return OrcaPolicy(OrcaParams.from_dict(params))
+
+
+def _goal_seek(**params: Any) -> Policy:
+    from corca_env.policies.goal_seek import GoalSeekPolicy
+
+    return GoalSeekPolicy(**params)
+
+
+def _random(**params: Any) -> Policy:
+    from corca_env.policies.random_policy import RandomPolicy
+
+    return RandomPolicy(**params)
+
+
+_FACTORIES: dict[str, Callable[..., Policy]] = {
+    "orca": _orca,
+    "goal_seek": _goal_seek,
+    "random": _random,
+}
+
+_PREFIX_FACTORIES: dict[str, Callable[..., Policy]] = {}
+"""``prefix -> factory(arg, **params)`` for names written ``prefix:arg``."""
+
+POLICY_NAMES: tuple[str, ...] = (*_FACTORIES, *(f"{p}:PATH" for p in _PREFIX_FACTORIES))
+"""The accepted names (prefixed ones shown with a placeholder argument)."""
+
+
+def make_policy(name: str, **params: Any) -> Policy:
+    """Build a new policy instance by registered name.
+
+    Args:
+        name: One of :data:`POLICY_NAMES` (``prefix:ARG`` for prefixed factories).
+        **params: Passed to the policy's factory (for ``orca``: :class:`OrcaParams` fields).
+
+    Raises:
+        ValueError: On an unknown name, with the allowed names and a "did you mean" hint.
+    """
+    if name in _FACTORIES:
+        return _FACTORIES[name](**params)
+    prefix, sep, arg = name.partition(":")
+    if sep and prefix in _PREFIX_FACTORIES:
+        return _PREFIX_FACTORIES[prefix](arg, **params)
+    close = difflib.get_close_matches(name, POLICY_NAMES, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    raise ValueError(f"unknown policy {name!r}{hint} (allowed: {', '.join(POLICY_NAMES)})")
