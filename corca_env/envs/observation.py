@@ -14,6 +14,7 @@ With ``frame_stack > 1`` the frames are concatenated, oldest first.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from gymnasium import spaces
 
@@ -69,41 +70,74 @@ def encode_frames(
     neighbor_counts: np.ndarray,
 ) -> np.ndarray:
     """One frame for every robot, ``(N, frame_size)`` ``float32``, clipped to the space."""
-    n = len(poses)
-    heading = poses[:, 2]
-    c, s = np.cos(heading), np.sin(heading)
-    to_goal = goals - poses[:, :2]
-    gx, gy = c * to_goal[:, 0] + s * to_goal[:, 1], -s * to_goal[:, 0] + c * to_goal[:, 1]
-    dist = np.hypot(gx, gy)
-    safe = np.where(dist > 1e-9, dist, 1.0)
-    forward = (c * velocities[:, 0] + s * velocities[:, 1]) / max_speeds
-    sideways = (-s * velocities[:, 0] + c * velocities[:, 1]) / max_speeds
-    parts = [
-        sonar_m / config.sonar.range_max_m,
-        np.column_stack(
-            (
-                np.minimum(dist / GOAL_SCALE_M, 1.0),
-                np.where(dist > 1e-9, gx / safe, 1.0),
-                np.where(dist > 1e-9, gy / safe, 0.0),
-                forward,
-                sideways,
-                turn_rates / max_turn_rates,
-            )
-        ),
-    ]
-    k = config.observation.neighbors
-    if k:
-        slots = np.zeros((n, k, NEIGHBOR_SLOT_SIZE))
-        m = min(k, neighbor_table.shape[1])
-        table = neighbor_table[:, :m]
-        rel_v = table[..., 2:4] - velocities[:, None, :]
-        cb, sb = c[:, None], s[:, None]
-        slots[:, :m, 0] = (cb * table[..., 0] + sb * table[..., 1]) / config.perception.range_m
-        slots[:, :m, 1] = (-sb * table[..., 0] + cb * table[..., 1]) / config.perception.range_m
-        slots[:, :m, 2] = (cb * rel_v[..., 0] + sb * rel_v[..., 1]) / (2 * max_speeds[:, None])
-        slots[:, :m, 3] = (-sb * rel_v[..., 0] + cb * rel_v[..., 1]) / (2 * max_speeds[:, None])
-        slots[:, :m, 4] = 1.0
-        slots[np.arange(k)[None, :] >= neighbor_counts[:, None]] = 0.0
-        parts.append(slots.reshape(n, -1))
-    frame = np.concatenate(parts, axis=1)
-    return np.clip(frame, -1.0, 1.0).astype(np.float32)
+    out = np.empty((len(poses), frame_size(config)), dtype=np.float32)
+    _encode(
+        sonar_m,
+        poses,
+        velocities,
+        turn_rates,
+        goals,
+        max_speeds,
+        max_turn_rates,
+        neighbor_table,
+        neighbor_counts,
+        config.sonar.range_max_m,
+        config.perception.range_m,
+        config.observation.neighbors,
+        out,
+    )
+    return out
+
+
+@numba.njit(cache=True)
+def _clip1(value: float) -> float:
+    return min(max(value, -1.0), 1.0)
+
+
+@numba.njit(cache=True)
+def _encode(
+    sonar_m: np.ndarray,
+    poses: np.ndarray,
+    velocities: np.ndarray,
+    turn_rates: np.ndarray,
+    goals: np.ndarray,
+    max_speeds: np.ndarray,
+    max_turn_rates: np.ndarray,
+    table: np.ndarray,
+    counts: np.ndarray,
+    sonar_range_m: float,
+    perception_range_m: float,
+    slots: int,
+    out: np.ndarray,
+) -> None:
+    """Write every robot's frame into ``out`` (layout in the module docstring)."""
+    sonar_count = sonar_m.shape[1]
+    for i in range(poses.shape[0]):
+        c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
+        for k in range(sonar_count):
+            out[i, k] = min(sonar_m[i, k] / sonar_range_m, 1.0)
+        dx, dy = goals[i, 0] - poses[i, 0], goals[i, 1] - poses[i, 1]
+        gx, gy = c * dx + s * dy, -s * dx + c * dy
+        dist = np.sqrt(gx * gx + gy * gy)
+        j = sonar_count
+        out[i, j] = min(dist / GOAL_SCALE_M, 1.0)
+        out[i, j + 1] = gx / dist if dist > 1e-9 else 1.0
+        out[i, j + 2] = gy / dist if dist > 1e-9 else 0.0
+        vx, vy = velocities[i, 0], velocities[i, 1]
+        out[i, j + 3] = _clip1((c * vx + s * vy) / max_speeds[i])
+        out[i, j + 4] = _clip1((-s * vx + c * vy) / max_speeds[i])
+        out[i, j + 5] = _clip1(turn_rates[i] / max_turn_rates[i])
+        j += 6
+        for k in range(slots):
+            base = j + NEIGHBOR_SLOT_SIZE * k
+            if k >= counts[i]:
+                for f in range(NEIGHBOR_SLOT_SIZE):
+                    out[i, base + f] = 0.0
+                continue
+            px, py = table[i, k, 0], table[i, k, 1]
+            rvx, rvy = table[i, k, 2] - vx, table[i, k, 3] - vy
+            out[i, base] = _clip1((c * px + s * py) / perception_range_m)
+            out[i, base + 1] = _clip1((-s * px + c * py) / perception_range_m)
+            out[i, base + 2] = _clip1((c * rvx + s * rvy) / (2 * max_speeds[i]))
+            out[i, base + 3] = _clip1((-s * rvx + c * rvy) / (2 * max_speeds[i]))
+            out[i, base + 4] = 1.0
