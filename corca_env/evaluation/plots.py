@@ -1,0 +1,76 @@
+"""Report figures (matplotlib, the ``render`` extra): speed histogram, halt counts, trajectories."""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _png(fig: Any) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+    _pyplot().close(fig)
+    return buffer.getvalue()
+
+
+def speed_histogram_png(summary: Mapping[str, Mapping[str, Any]], bin_mps: float) -> bytes:
+    """Share of robot-time spent at each speed, one line per policy."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for policy, agg in summary.items():
+        counts = np.asarray(agg["speed_histogram"], dtype=float)
+        centres = (np.arange(len(counts)) + 0.5) * bin_mps
+        ax.step(centres, counts / max(counts.sum(), 1.0), where="mid", label=policy)
+    ax.set(xlabel="speed (m/s)", ylabel="share of robot-time", title="Speed distribution")
+    ax.legend()
+    return _png(fig)
+
+
+def halt_counts_png(summary: Mapping[str, Mapping[str, Any]]) -> bytes:
+    """Halt, deadlock and collision totals per policy, side by side."""
+    plt = _pyplot()
+    keys = (
+        "halts_single",
+        "halts_multiple_separate",
+        "halts_multiple_overlapping",
+        "deadlocks",
+        "collisions",
+    )
+    labels = ("single", "several apart", "several at one place", "deadlocks", "collisions")
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    width = 0.8 / max(len(summary), 1)
+    for k, (policy, agg) in enumerate(summary.items()):
+        values = [agg[key] for key in keys]
+        ax.bar(np.arange(len(keys)) + k * width, values, width, label=policy)
+    ax.set_xticks(np.arange(len(keys)) + width * (len(summary) - 1) / 2, labels, rotation=15)
+    ax.set(ylabel="count (all episodes)", title="Halts and deadlocks", yscale="symlog")
+    ax.legend()
+    return _png(fig)
+
+
+def trajectories_png(
+    trajectory: Sequence[Sequence[Sequence[float]]], walls: np.ndarray, title: str
+) -> bytes:
+    """Paths of every robot in one episode, over the scene's walls."""
+    plt = _pyplot()
+    path = np.asarray(trajectory, dtype=float)  # (T, N, 2)
+    fig, ax = plt.subplots(figsize=(5, 5))
+    for a, b in walls:
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="black", lw=2)
+    for i in range(path.shape[1]):
+        ax.plot(path[:, i, 0], path[:, i, 1], lw=1)
+        ax.plot(*path[0, i], "o", ms=4, color="grey")
+    ax.set(aspect="equal", title=title, xlabel="x (m)", ylabel="y (m)")
+    return _png(fig)

@@ -1,0 +1,169 @@
+"""Aggregating episode summaries per policy, and the paper's Table 1 beside ours."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Callable, Sequence
+from statistics import NormalDist
+from typing import Any
+
+import numpy as np
+
+PAPER_TABLE1: tuple[tuple[str, str, str, float, float], ...] = (
+    ("Max velocity (m/s)", "max_speed_mps", "max", 0.7, 0.7),
+    ("Min velocity other than halt (m/s)", "min_moving_speed_mps", "min", 0.2, 0.2),
+    ("Average velocity (m/s)", "mean_speed_mps", "mean", 0.5, 0.45),
+    ("Single robot halts (not a deadlock)", "halts_single", "sum", 7936, 8092),
+    ("Several robots halt at different locations", "halts_multiple_separate", "sum", 774, 786),
+    (
+        "Several robots halt at one location (deadlock or collision)",
+        "halts_multiple_overlapping",
+        "sum",
+        252,
+        0,
+    ),
+)
+"""Rows of the paper's Table 1: label, summary key, how episodes combine, ORCA, C-ORCA."""
+
+PAPER_COLUMN = {"orca": 0, "corca": 1}
+"""Which paper value a policy label is compared with."""
+
+EXTRA_ROWS: tuple[tuple[str, str, str], ...] = (
+    ("Deadlocks", "deadlocks", "sum"),
+    ("Collisions (overlapping halts in contact)", "collisions", "sum"),
+    ("Robot-robot contacts", "robot_contacts", "sum"),
+    ("Robot-wall contacts", "wall_contacts", "sum"),
+    ("Success rate", "success_rate", "mean"),
+    ("Goals reached per hour", "goals_per_hour", "mean"),
+    ("Time in deadlock (robot-s)", "deadlock_time_s", "sum"),
+    ("Minimum separation (m)", "min_separation_m", "min"),
+)
+"""Further rows reported beyond the paper's."""
+
+SUMMARY_KEYS = (
+    "max_speed_mps", "min_moving_speed_mps", "mean_speed_mps", "halts_single",
+    "halts_multiple_separate", "halts_multiple_overlapping", "deadlocks", "collisions",
+    "success_rate", "time_to_goal_s", "goals_reached", "goals_per_hour", "path_length_ratio",
+    "robot_contacts", "wall_contacts", "contacts_per_hour", "min_separation_m",
+    "halt_time_s", "deadlock_time_s", "stuck_time_s",
+)  # fmt: skip
+"""Scalar per-episode keys that every aggregate reports."""
+
+
+def t_quantile_975(dof: int) -> float:
+    """Two-sided 95 % Student-t quantile (Cornish-Fisher expansion; exact enough for dof >= 2)."""
+    z = NormalDist().inv_cdf(0.975)
+    if dof <= 0:
+        return math.nan
+    if dof == 1:
+        return 12.706
+    v = float(dof)
+    return (
+        z
+        + (z**3 + z) / (4 * v)
+        + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * v**2)
+        + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3)
+    )
+
+
+def mean_ci95(values: Sequence[float]) -> tuple[float, float]:
+    """Mean over episodes and the half-width of its 95 % confidence interval (NaNs dropped)."""
+    data = np.asarray([v for v in values if v is not None and not math.isnan(v)], dtype=float)
+    if len(data) == 0:
+        return math.nan, math.nan
+    if len(data) == 1:
+        return float(data[0]), math.nan
+    half = t_quantile_975(len(data) - 1) * float(np.std(data, ddof=1)) / math.sqrt(len(data))
+    return float(np.mean(data)), half
+
+
+def _combine(values: list[float], how: str) -> float:
+    finite = [v for v in values if v is not None and not math.isnan(v)]
+    if not finite:
+        return math.nan
+    combine: dict[str, Callable[[list[float]], Any]] = {
+        "sum": np.sum,
+        "max": np.max,
+        "min": np.min,
+        "mean": np.mean,
+    }
+    return float(combine[how](finite))
+
+
+def aggregate(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Totals (the paper's convention) and per-episode mean +- 95 % CI of one policy's episodes."""
+    how = {key: h for _, key, h, *_ in PAPER_TABLE1} | {key: h for _, key, h in EXTRA_ROWS}
+    out: dict[str, Any] = {
+        "simulations": len(episodes),
+        "time_per_simulation_s": float(np.mean([e["duration_s"] for e in episodes])),
+        "total_time_s": float(np.sum([e["duration_s"] for e in episodes])),
+        "wall_time_s": float(np.sum([e["wall_time_s"] for e in episodes])),
+    }
+    for key in SUMMARY_KEYS:
+        values = [float(e[key]) for e in episodes]
+        mean, half = mean_ci95(values)
+        out[key] = _combine(values, how.get(key, "mean"))
+        out[f"{key}_episode_mean"] = mean
+        out[f"{key}_episode_ci95"] = half
+    out["contacts_per_hour"] = (
+        3600.0 * (out["robot_contacts"] + out["wall_contacts"]) / max(out["total_time_s"], 1e-9)
+    )
+    out["speed_histogram"] = np.sum([e["speed_histogram"] for e in episodes], axis=0).tolist()
+    return out
+
+
+def _fmt(value: float) -> str:
+    if value is None or math.isnan(value):
+        return "n/a"
+    if float(value).is_integer() and abs(value) >= 1:
+        return f"{int(value)}"
+    return f"{value:.3g}"
+
+
+def table_markdown(summary: dict[str, dict[str, Any]], title: str) -> str:
+    """Table 1 in Markdown: per policy our total, our per-episode mean +- 95 % CI, the paper's."""
+    policies = list(summary)
+    header = ["Metric"]
+    for policy in policies:
+        header += [f"{policy} (ours, total)", f"{policy} (ours, per episode)"]
+        if policy.lower() in PAPER_COLUMN:
+            header.append(f"{policy} (paper)")
+    lines = [f"# {title}", "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    rows: list[tuple[str, str, tuple[float, float] | None]] = [
+        (label, key, (orca, corca)) for label, key, _, orca, corca in PAPER_TABLE1
+    ]
+    rows += [(label, key, None) for label, key, _ in EXTRA_ROWS]
+    for label, key, paper in rows:
+        cells = [label]
+        for policy in policies:
+            agg = summary[policy]
+            mean, half = agg[f"{key}_episode_mean"], agg[f"{key}_episode_ci95"]
+            ci = f"{_fmt(mean)} ± {_fmt(half)}" if not math.isnan(half) else _fmt(mean)
+            cells += [_fmt(agg[key]), ci]
+            column = PAPER_COLUMN.get(policy.lower())
+            if column is not None:
+                cells.append(_fmt(paper[column]) if paper else "—")
+        lines.append("| " + " | ".join(cells) + " |")
+    sims = ", ".join(
+        f"{p}: {summary[p]['simulations']} x {summary[p]['time_per_simulation_s']:.0f} s"
+        for p in policies
+    )
+    lines += [
+        "",
+        f"Simulations: {sims}. Totals are summed over episodes as in the paper; "
+        "per-episode values are mean ± 95 % CI (Student t).",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def summary_csv(summary: dict[str, dict[str, Any]]) -> str:
+    """One CSV row per policy with every scalar aggregate."""
+    keys = [k for k, v in next(iter(summary.values())).items() if not isinstance(v, list)]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(["policy", *keys])
+    for policy, agg in summary.items():
+        writer.writerow([policy, *(agg[k] for k in keys)])
+    return buffer.getvalue()

@@ -1,0 +1,183 @@
+"""Running an experiment: seeded episodes in worker processes, resumable, then the report files.
+
+Output folder layout: ``config.yaml`` (the resolved experiment), ``episodes/<policy>/<k>.json``
+(one per finished episode; a resumed run skips these), ``episodes.jsonl``, ``summary.json``,
+``summary.csv``, ``table.md``, ``speed_histogram.png``, ``halts.png``, ``trajectories.png`` and
+``episode.mp4``. Every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from tqdm import tqdm
+
+from corca_env.atomic import atomic_write
+from corca_env.config import ConfigError, to_dict
+from corca_env.envs.factory import resolve_config
+from corca_env.evaluation import plots
+from corca_env.evaluation.experiment import Experiment
+from corca_env.evaluation.report import aggregate, summary_csv, table_markdown
+from corca_env.evaluation.rollout import EpisodeTask, run_episode
+from corca_env.evaluation.video import render_episode
+from corca_env.scenarios import build_scenario
+
+TRAJECTORY_STRIDE = 5
+
+
+def _json_safe(value: Any) -> Any:
+    """NaN and infinities become ``null`` so that the JSON files are standard."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def _episode_path(out: Path, task: EpisodeTask) -> Path:
+    return out / "episodes" / task.label / f"{task.index:05d}.json"
+
+
+def _tasks(experiment: Experiment, out: Path, logs: bool) -> list[EpisodeTask]:
+    env = dict(experiment.env)
+    if experiment.duration_s is not None:
+        env["duration_s"] = experiment.duration_s
+    tasks = []
+    for spec in experiment.policies:
+        for k in range(experiment.episodes):
+            log = out / "logs" / spec.title / f"{k:05d}.jsonl.gz" if logs else None
+            tasks.append(
+                EpisodeTask(
+                    scenario=experiment.scenario,
+                    policy=spec.name,
+                    policy_params=dict(spec.params),
+                    label=spec.title,
+                    index=k,
+                    seed=experiment.seed + k,
+                    env=env,
+                    scenario_params=dict(experiment.scenario_params),
+                    log_path=str(log) if log else None,
+                    trajectory_stride=TRAJECTORY_STRIDE if k == 0 else 0,
+                )
+            )
+    return tasks
+
+
+def _check_resume(out: Path, resolved: dict[str, Any]) -> None:
+    """Refuse to mix episodes of a different experiment into an existing folder."""
+    saved = out / "config.yaml"
+    if saved.exists():
+        previous = yaml.safe_load(saved.read_text(encoding="utf-8"))
+        if previous != resolved:
+            raise ConfigError(
+                f"{out} holds a different experiment (config.yaml differs): use a new --out folder"
+            )
+    atomic_write(saved, yaml.safe_dump(resolved, sort_keys=False))
+
+
+def _run(tasks: list[EpisodeTask], out: Path, workers: int) -> None:
+    if not tasks:
+        return
+    bar = tqdm(total=len(tasks), desc="episodes", unit="ep", dynamic_ncols=True)
+    results: Iterator[dict[str, Any]]
+    if workers <= 1:
+        results = map(run_episode, tasks)
+        _drain(results, tasks, out, bar)
+    else:
+        with multiprocessing.get_context("spawn").Pool(workers) as pool:
+            _drain(pool.imap_unordered(run_episode, tasks), tasks, out, bar)
+    bar.close()
+
+
+def _drain(
+    results: Iterator[dict[str, Any]], tasks: list[EpisodeTask], out: Path, bar: tqdm
+) -> None:
+    by_key = {(t.label, t.index): t for t in tasks}
+    for result in results:
+        task = by_key[(result["policy"], result["episode"])]
+        atomic_write(_episode_path(out, task), json.dumps(_json_safe(result)))
+        bar.update(1)
+
+
+def evaluate(
+    experiment: Experiment,
+    out_dir: str | Path,
+    workers: int = 1,
+    logs: bool = False,
+    video: bool = True,
+    plots_on: bool = True,
+) -> dict[str, dict[str, Any]]:
+    """Run (or resume) every episode of ``experiment`` and write the report files.
+
+    Episode ``k`` of every policy uses seed ``experiment.seed + k``, so results do not depend on
+    ``workers`` or on interruptions.
+
+    Returns:
+        The per-policy aggregates written to ``summary.json``.
+    """
+    out = Path(out_dir)
+    env_config = resolve_config(experiment.scenario, experiment.scenario_params, **experiment.env)
+    resolved = {"experiment": to_dict(experiment), "env": to_dict(env_config)}
+    _check_resume(out, _json_safe(resolved))
+    tasks = _tasks(experiment, out, logs)
+    _run([t for t in tasks if not _episode_path(out, t).exists()], out, workers)
+    episodes = [json.loads(_episode_path(out, t).read_text(encoding="utf-8")) for t in tasks]
+    summary: dict[str, dict[str, Any]] = {}
+    for spec in experiment.policies:
+        mine = [e for e in episodes if e["policy"] == spec.title]
+        summary[spec.title] = aggregate([_nan(e) for e in mine])
+    lines = [json.dumps({k: v for k, v in e.items() if k != "trajectory"}) for e in episodes]
+    atomic_write(out / "episodes.jsonl", "\n".join(lines) + "\n")
+    atomic_write(out / "summary.json", json.dumps(_json_safe(summary), indent=2))
+    atomic_write(out / "summary.csv", summary_csv(summary))
+    atomic_write(
+        out / "table.md", table_markdown(summary, f"{experiment.name}: {experiment.scenario}")
+    )
+    if plots_on:
+        _write_plots(out, experiment, env_config.monitor.speed_bin_mps, summary, episodes)
+    if video and experiment.video_s > 0:
+        first = experiment.policies[0]
+        duration = min(experiment.video_s, experiment.duration_s or experiment.video_s)
+        render_episode(
+            out / "episode.mp4",
+            experiment.scenario,
+            first.name,
+            seed=experiment.seed,
+            duration_s=duration,
+            policy_params=first.params,
+            env=experiment.env,
+            scenario_params=experiment.scenario_params,
+        )
+    return summary
+
+
+def _nan(episode: dict[str, Any]) -> dict[str, Any]:
+    """Undo :func:`_json_safe` for aggregation: ``null`` scalars are NaN again."""
+    return {k: (math.nan if v is None else v) for k, v in episode.items()}
+
+
+def _write_plots(
+    out: Path,
+    experiment: Experiment,
+    bin_mps: float,
+    summary: dict[str, dict[str, Any]],
+    episodes: list[dict[str, Any]],
+) -> None:
+    atomic_write(out / "speed_histogram.png", plots.speed_histogram_png(summary, bin_mps))
+    atomic_write(out / "halts.png", plots.halt_counts_png(summary))
+    example = next(e for e in episodes if e["episode"] == 0)
+    config = resolve_config(experiment.scenario, experiment.scenario_params, **experiment.env)
+    spec = build_scenario(config.scenario, config.robot.radius_m, np.random.default_rng(0))
+    title = f"{example['policy']} on {experiment.scenario}, episode 0"
+    atomic_write(
+        out / "trajectories.png", plots.trajectories_png(example["trajectory"], spec.walls, title)
+    )
