@@ -86,12 +86,13 @@ def per_robot_inputs(pos: np.ndarray, vel: np.ndarray, pref: np.ndarray) -> tupl
 
 def time_batched(states: list, neighbors: list, obstacles: ObstacleSet) -> float:
     counts = np.full(N, N - 1)
+    shares = np.full((N, N - 1), 0.5)
     p = PARAMS
     args = (obstacles.vertices, obstacles.links, p.neighbor_dist, p.max_neighbors)
     horizons = (p.time_horizon, p.time_horizon_obst, DT)
     t0 = time.perf_counter()
     for st, nb in zip(states, neighbors, strict=True):
-        compute_new_velocities(st, nb, counts, *args, *horizons)
+        compute_new_velocities(st, nb, counts, shares, *args, *horizons)
     return (time.perf_counter() - t0) / STEPS
 
 
@@ -110,9 +111,9 @@ def main(repeats: int = 15) -> None:
     states, neighbors = per_robot_inputs(pos, vel, pref)
     obstacles = ObstacleSet.from_polygons([WALL])
     ours = compute_new_velocities(
-        states[5], neighbors[5], np.full(N, N - 1), obstacles.vertices, obstacles.links,
-        PARAMS.neighbor_dist, PARAMS.max_neighbors, PARAMS.time_horizon,
-        PARAMS.time_horizon_obst, DT,
+        states[5], neighbors[5], np.full(N, N - 1), np.full((N, N - 1), 0.5),
+        obstacles.vertices, obstacles.links, PARAMS.neighbor_dist, PARAMS.max_neighbors,
+        PARAMS.time_horizon, PARAMS.time_horizon_obst, DT,
     )  # fmt: skip
     agreement = np.abs(ours - vel[6]).max()
     runs: dict[str, list[float]] = {"pyrvo": [], "batched": [], "per_robot": []}

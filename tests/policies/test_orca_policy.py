@@ -106,8 +106,9 @@ def test_batched_kernel_equals_independent_calls() -> None:
     counts = np.array([0, 1, 5, 3, 5, 2])
     box = ObstacleSet.from_polygons([[[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]])
     p = OrcaParams()
+    shares = np.full((n, k), 0.5)
     args = (box.vertices, box.links, p.neighbor_dist, p.max_neighbors, 2.0, 2.0, 0.1)
-    batch = compute_new_velocities(states, neighbors, counts, *args)
+    batch = compute_new_velocities(states, neighbors, counts, shares, *args)
     for i in range(n):
         s = states[i]
         single = compute_velocity(
@@ -120,7 +121,7 @@ def test_batched_kernel_equals_independent_calls() -> None:
     padded = neighbors.copy()
     padded[0] = 99.0
     padded[1:] += 0.5
-    again = compute_new_velocities(other, padded, counts, *args)
+    again = compute_new_velocities(other, padded, counts, shares, *args)
     np.testing.assert_array_equal(again[0], batch[0])
 
 
@@ -177,3 +178,24 @@ def test_holonomic_antipodal_circle_never_overlaps(make_observation: Obs) -> Non
     assert closest >= 2 * radius
     # Symmetric circles deadlock under plain ORCA (shared/CORCA-NOTES.md); progress is made.
     assert np.linalg.norm(pos - goals, axis=1).mean() < 5.0
+
+
+def test_responsibility_scales_the_share_of_the_avoidance() -> None:
+    from corca_env.policies.orca.velocity import compute_lines
+
+    p = OrcaParams()
+    own_v = np.array([0.5, 0.0])
+    neighbor = np.array([[2.0, 0.1, -0.5, 0.0, 0.4]])
+    half, _ = compute_lines([0.0, 0.0], own_v, 0.4, 0.7, neighbor, [], p, 0.1)
+    most, _ = compute_lines([0.0, 0.0], own_v, 0.4, 0.7, neighbor, [], p, 0.1, responsibility=[0.8])
+    np.testing.assert_allclose(most[0, :2] - own_v, 1.6 * (half[0, :2] - own_v), atol=1e-12)
+    np.testing.assert_array_equal(most[0, 2:], half[0, 2:])
+    default = compute_velocity([0.0, 0.0], own_v, own_v, 0.4, 0.7, neighbor, [], p, 0.1)
+    explicit = compute_velocity(
+        [0.0, 0.0], own_v, own_v, 0.4, 0.7, neighbor, [], p, 0.1, responsibility=[0.5]
+    )
+    np.testing.assert_array_equal(default, explicit)
+    with pytest.raises(ValueError, match="responsibility"):
+        compute_velocity(
+            [0.0, 0.0], own_v, own_v, 0.4, 0.7, neighbor, [], p, 0.1, responsibility=[1.5]
+        )

@@ -432,17 +432,22 @@ def add_agent_lines(
     time_horizon: float,
     time_step: float,
     neighbors: np.ndarray,
+    responsibility: np.ndarray,
     chosen: np.ndarray,
     lines: np.ndarray,
     n: int,
 ) -> int:
     """Append one reciprocal line per chosen neighbour row ``(px, py, vx, vy, r)`` after row ``n``.
 
+    ``responsibility[j]`` is the share of the avoidance this agent takes for neighbour row ``j``
+    (RVO2: 0.5, each agent half); C-ORCA raises it per pair to make one robot yield.
+
     The velocity obstacle of a neighbour is the set of relative velocities that bring the two
     discs into contact within ``time_horizon``: a cone from the origin tangent to the disc
     ``(p_rel, r_a + r_b)`` truncated by the disc ``(p_rel / tau, (r_a + r_b) / tau)``. ``u`` is
-    the smallest change of the relative velocity that leaves it; each agent takes half of it,
-    so the line passes through ``v + u / 2`` along the nearest boundary's tangent. When the
+    the smallest change of the relative velocity that leaves it; each agent takes its share of
+    it (half, in RVO2), so the line passes through ``v + share * u`` along the nearest
+    boundary's tangent. When the
     discs already overlap, the cut-off disc of one ``time_step`` is used instead, which asks to
     separate within the next step. Follows the agent part of RVO2's
     ``Agent::computeNewVelocity``. Where RVO2 would normalize a zero vector (NaN) the direction
@@ -502,5 +507,6 @@ def add_agent_lines(
             scale = comb * inv_dt - w
             du_x = scale * ux
             du_y = scale * uy
-        n = _push(lines, n, vx + 0.5 * du_x, vy + 0.5 * du_y, dx, dy)
+        share = responsibility[j]
+        n = _push(lines, n, vx + share * du_x, vy + share * du_y, dx, dy)
     return n

@@ -43,8 +43,19 @@ class OrcaPolicy:
         velocity = self.desired_velocity(observation)
         return velocity_to_action(velocity, observation)
 
-    def desired_velocity(self, observation: RobotObservation) -> np.ndarray:
-        """ORCA's new world-frame velocity for this robot (before drive tracking)."""
+    def desired_velocity(
+        self,
+        observation: RobotObservation,
+        pref_velocity: np.ndarray | None = None,
+        responsibility: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """ORCA's new world-frame velocity for this robot (before drive tracking).
+
+        Args:
+            observation: This robot's own observation.
+            pref_velocity: Preferred velocity; ``None`` seeks the goal (plus the perturbation).
+            responsibility: Share of the avoidance per perceived neighbour (``None``: 0.5 each).
+        """
         p = self.params
         max_speed = p.max_speed if p.max_speed is not None else observation.max_speed_mps
         radius = (p.radius if p.radius is not None else observation.radius_m) + p.safety_margin_m
@@ -54,12 +65,10 @@ class OrcaPolicy:
                 extra = tracking_error_bound(max_speed, observation.dt_s)
             radius += extra
         position = np.asarray(observation.position_world, dtype=np.float64)
-        pref = preferred_velocity(position, observation.goal_world, max_speed, p.slowdown_dist_m)
-        if p.perturbation_mps > 0.0:
-            angle = self._rng.uniform(0.0, 2.0 * math.pi)
-            pref += self._rng.uniform(0.0, p.perturbation_mps) * np.array(
-                [math.cos(angle), math.sin(angle)]
-            )
+        if pref_velocity is not None:
+            pref = np.asarray(pref_velocity, dtype=np.float64)
+        else:
+            pref = self.goal_velocity(observation)
         neighbors = np.array(observation.neighbors, dtype=np.float64).reshape(-1, 5)
         neighbors[:, :2] += position
         return compute_velocity(
@@ -72,7 +81,21 @@ class OrcaPolicy:
             self._obstacle_set(observation.walls),
             p,
             observation.dt_s,
+            responsibility=responsibility,
         )
+
+    def goal_velocity(self, observation: RobotObservation) -> np.ndarray:
+        """Preferred velocity: full speed to the goal, slowing inside ``slowdown_dist_m``."""
+        p = self.params
+        max_speed = p.max_speed if p.max_speed is not None else observation.max_speed_mps
+        position = np.asarray(observation.position_world, dtype=np.float64)
+        pref = preferred_velocity(position, observation.goal_world, max_speed, p.slowdown_dist_m)
+        if p.perturbation_mps > 0.0:
+            angle = self._rng.uniform(0.0, 2.0 * math.pi)
+            pref += self._rng.uniform(0.0, p.perturbation_mps) * np.array(
+                [math.cos(angle), math.sin(angle)]
+            )
+        return pref
 
     def _obstacle_set(self, walls: np.ndarray) -> ObstacleSet:
         """The cached obstacle set, rebuilt when the wall array is new and differs in value."""

@@ -34,6 +34,7 @@ def build_lines(
     radius: float,
     max_speed: float,
     neighbors: np.ndarray,
+    responsibility: np.ndarray,
     vertices: np.ndarray,
     links: np.ndarray,
     neighbor_dist: float,
@@ -54,6 +55,7 @@ def build_lines(
         radius: Own disc radius.
         max_speed: Speed limit (sets the obstacle search range).
         neighbors: Other agents, rows ``(px, py, vx, vy, radius)`` in absolute world terms.
+        responsibility: Share of the avoidance taken for each neighbour row (0.5 = RVO2).
         vertices: :attr:`ObstacleSet.vertices`.
         links: :attr:`ObstacleSet.links`.
         neighbor_dist: Agents closer than this are considered.
@@ -86,7 +88,18 @@ def build_lines(
         px, py, vx, vy, radius, time_horizon_obst, vertices, links, edges[:n_edges], lines
     )
     n = add_agent_lines(
-        px, py, vx, vy, radius, time_horizon, time_step, neighbors, chosen[:n_agents], lines, n_obst
+        px,
+        py,
+        vx,
+        vy,
+        radius,
+        time_horizon,
+        time_step,
+        neighbors,
+        responsibility,
+        chosen[:n_agents],
+        lines,
+        n_obst,
     )
     return lines[:n], n_obst
 
@@ -99,6 +112,7 @@ def compute_new_velocity(
     radius: float,
     max_speed: float,
     neighbors: np.ndarray,
+    responsibility: np.ndarray,
     vertices: np.ndarray,
     links: np.ndarray,
     neighbor_dist: float,
@@ -122,6 +136,7 @@ def compute_new_velocity(
         radius,
         max_speed,
         neighbors,
+        responsibility,
         vertices,
         links,
         neighbor_dist,
@@ -141,6 +156,7 @@ def compute_new_velocities(
     states: np.ndarray,
     neighbors: np.ndarray,
     counts: np.ndarray,
+    responsibilities: np.ndarray,
     vertices: np.ndarray,
     links: np.ndarray,
     neighbor_dist: float,
@@ -161,6 +177,7 @@ def compute_new_velocities(
         neighbors: Shape ``(N, K, 5)``: agent ``i``'s perceived neighbours, absolute
             ``(px, py, vx, vy, radius)``, padded beyond ``counts[i]``.
         counts: Shape ``(N,)``: valid rows of each agent's neighbour array.
+        responsibilities: Shape ``(N, K)``: agent ``i``'s share for each of its neighbours.
         vertices: :attr:`ObstacleSet.vertices`.
         links: :attr:`ObstacleSet.links`.
         neighbor_dist: As in :func:`compute_new_velocity`.
@@ -181,6 +198,7 @@ def compute_new_velocities(
             states[i, 6],
             states[i, 7],
             neighbors[i, : counts[i]],
+            responsibilities[i, : counts[i]],
             vertices,
             links,
             neighbor_dist,
@@ -202,6 +220,8 @@ def compute_velocity(
     obstacles: Sequence[ArrayLike] | ObstacleSet,
     params: OrcaParams,
     time_step: float,
+    *,
+    responsibility: ArrayLike | None = None,
 ) -> np.ndarray:
     """ORCA's new velocity for one holonomic disc agent, exactly as RVO2 computes it.
 
@@ -223,18 +243,22 @@ def compute_velocity(
             built once when the obstacles are static.
         params: Neighbour selection and horizons.
         time_step: Control step, used to resolve agents that already overlap.
+        responsibility: Shape ``(k,)``: share of the avoidance this agent takes for each
+            neighbour row; ``None`` is RVO2's reciprocal 0.5 for all (C-ORCA changes it).
 
     Returns:
         New velocity, shape ``(2,)``.
     """
     obstacle_set = _as_obstacle_set(obstacles)
+    rows = _neighbor_rows(neighbors)
     vx, vy = compute_new_velocity(
         np.asarray(position, dtype=np.float64),
         np.asarray(velocity, dtype=np.float64),
         np.asarray(pref_velocity, dtype=np.float64),
         float(radius),
         float(max_speed),
-        _neighbor_rows(neighbors),
+        rows,
+        _responsibility(responsibility, len(rows)),
         obstacle_set.vertices,
         obstacle_set.links,
         params.neighbor_dist,
@@ -255,6 +279,8 @@ def compute_lines(
     obstacles: Sequence[ArrayLike] | ObstacleSet,
     params: OrcaParams,
     time_step: float,
+    *,
+    responsibility: ArrayLike | None = None,
 ) -> tuple[np.ndarray, int]:
     """The ORCA lines :func:`compute_velocity` solves, for inspection and tests.
 
@@ -265,12 +291,14 @@ def compute_lines(
         obstacle lines first.
     """
     obstacle_set = _as_obstacle_set(obstacles)
+    rows = _neighbor_rows(neighbors)
     lines, n_obst = build_lines(
         np.asarray(position, dtype=np.float64),
         np.asarray(velocity, dtype=np.float64),
         float(radius),
         float(max_speed),
-        _neighbor_rows(neighbors),
+        rows,
+        _responsibility(responsibility, len(rows)),
         obstacle_set.vertices,
         obstacle_set.links,
         params.neighbor_dist,
@@ -284,6 +312,17 @@ def compute_lines(
 
 def _as_obstacle_set(obstacles: Sequence[ArrayLike] | ObstacleSet) -> ObstacleSet:
     return obstacles if isinstance(obstacles, ObstacleSet) else ObstacleSet.from_polygons(obstacles)
+
+
+def _responsibility(responsibility: ArrayLike | None, count: int) -> np.ndarray:
+    if responsibility is None:
+        return np.full(count, 0.5)
+    shares = np.asarray(responsibility, dtype=np.float64).reshape(-1)
+    if shares.shape != (count,):
+        raise ValueError(f"responsibility: expected shape ({count},), got {shares.shape}")
+    if not np.all((shares >= 0.0) & (shares <= 1.0)):
+        raise ValueError(f"responsibility: shares must lie in [0, 1], got {shares.tolist()}")
+    return shares
 
 
 def _neighbor_rows(neighbors: ArrayLike) -> np.ndarray:
