@@ -164,6 +164,7 @@ class CorcaParallelEnv(ParallelEnv):
         self._step_count = 0
         self._distances = self._goal_distances()
         self.agents = list(self.possible_agents)
+        self._live = set(self.agents)
         self._metrics = EpisodeMetrics(
             config.monitor,
             EpisodeSetup(
@@ -222,6 +223,7 @@ class CorcaParallelEnv(ParallelEnv):
             time_s=time_s,
             positions_world=self._world.poses[:, :2],
             velocities_world=self._world.velocities,
+            turn_rates_radps=self._world.turn_rates,
             goals_world=self._goals.copy(),
             at_goal=at_goal,
             active=self._active.copy(),
@@ -240,28 +242,32 @@ class CorcaParallelEnv(ParallelEnv):
                 flags.halted.astype(float),
             )
         )
-        rewards_vec = terms @ self._reward_weights
+        weighted = terms * self._reward_weights
+        rewards_vec = weighted.sum(axis=1).tolist()
         live = list(self.agents)
-        terminated = self._terminated(arrived)
+        terminated = self._terminated(arrived).tolist()
         truncated = self._step_count >= self._max_steps
         self._sense()
         observations = self._observations(live)
         rewards, terminations, truncations, infos = {}, {}, {}, {}
-        weighted = terms * self._reward_weights
+        halted, in_deadlock = flags.halted.tolist(), flags.in_deadlock.tolist()
+        collided, parked = (contacts > 0).tolist(), at_goal.tolist()
+        reached, term_rows = self._goals_reached.tolist(), weighted.tolist()
         for agent in live:
             i = self._agent_index[agent]
-            rewards[agent] = float(rewards_vec[i])
-            terminations[agent] = bool(terminated[i])
-            truncations[agent] = bool(truncated and not terminated[i])
+            rewards[agent] = rewards_vec[i]
+            terminations[agent] = terminated[i]
+            truncations[agent] = truncated and not terminated[i]
             infos[agent] = {
-                "reward_terms": dict(zip(REWARD_TERMS, weighted[i].tolist(), strict=True)),
-                "halted": bool(flags.halted[i]),
-                "in_deadlock": bool(flags.in_deadlock[i]),
-                "collided": bool(contacts[i] > 0),
-                "at_goal": bool(at_goal[i]),
-                "goals_reached": int(self._goals_reached[i]),
+                "reward_terms": dict(zip(REWARD_TERMS, term_rows[i], strict=True)),
+                "halted": halted[i],
+                "in_deadlock": in_deadlock[i],
+                "collided": collided[i],
+                "at_goal": parked[i],
+                "goals_reached": reached[i],
             }
         self.agents = [a for a in live if not (terminations[a] or truncations[a])]
+        self._live = set(self.agents)
         for agent in live:
             if agent not in self.agents and self.config.finish_mode == "remove":
                 self._deactivate(self._agent_index[agent])
@@ -274,18 +280,35 @@ class CorcaParallelEnv(ParallelEnv):
         return observations, rewards, terminations, truncations, infos
 
     def _validate_actions(self, actions: dict[str, Any]) -> np.ndarray:
+        """Stack the live agents' actions into ``(N, 2)``; raise ``ValueError`` naming the agent."""
         if not isinstance(actions, dict):
             raise ValueError(
                 f"actions must be a dict agent -> action, got {type(actions).__name__}"
             )
+        if len(actions) != len(self.agents) or not all(a in self._live for a in actions):
+            self._explain_bad_keys(actions)
         commands = np.zeros((self.num_robots, 2))
-        live = set(self.agents)
-        for agent, action in actions.items():
-            if agent not in live:
+        try:
+            values = np.array(list(actions.values()), dtype=float)
+        except (ValueError, TypeError):
+            values = np.empty(0)
+        if values.shape != (len(actions), 2) or not np.isfinite(values).all():
+            self._explain_bad_values(actions)
+        commands[[self._agent_index[a] for a in actions]] = values
+        return commands
+
+    def _explain_bad_keys(self, actions: dict[str, Any]) -> None:
+        for agent in actions:
+            if agent not in self._live:
                 state = "unknown" if agent not in self._agent_index else "not live"
                 raise ValueError(
                     f"action for {state} agent {agent!r}: live agents are {self.agents}"
                 )
+        missing = sorted(self._live.difference(actions))
+        raise ValueError(f"no action for live agents {missing}")
+
+    def _explain_bad_values(self, actions: dict[str, Any]) -> None:
+        for agent, action in actions.items():
             value = np.asarray(action, dtype=float)
             if value.shape != (2,):
                 raise ValueError(
@@ -293,11 +316,6 @@ class CorcaParallelEnv(ParallelEnv):
                 )
             if not np.all(np.isfinite(value)):
                 raise ValueError(f"action of {agent} is not finite: {value.tolist()}")
-            commands[self._agent_index[agent]] = value
-        missing = live.difference(actions)
-        if missing:
-            raise ValueError(f"no action for live agents {sorted(missing)}")
-        return commands
 
     def _handle_arrivals(self, arrived: np.ndarray) -> None:
         self._goals_reached += arrived
