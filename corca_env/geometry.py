@@ -36,7 +36,8 @@ def _ray_segment(ox: float, oy: float, dx: float, dy: float, seg: np.ndarray, be
 @numba.njit(cache=True)
 def cast_ring(
     poses: np.ndarray,
-    visible: np.ndarray,
+    offsets: np.ndarray,
+    candidates: np.ndarray,
     mounts: np.ndarray,
     angles: np.ndarray,
     walls: np.ndarray,
@@ -46,12 +47,15 @@ def cast_ring(
 ) -> np.ndarray:
     """Ranges of every ray of every robot's sensor ring to walls and other robots' footprints.
 
-    A robot never sees itself; robots that are not ``visible`` are not seen. Other robots are
-    skipped cheaply when their bounding disc (radius ``reach``) lies beyond the current best hit.
+    Robot ``i``'s rays test only the robots ``candidates[offsets[i]:offsets[i + 1]]`` (those
+    that can be seen and may lie within range; see :func:`corca_env.sensors.grid.near_pairs`),
+    so a robot never sees itself. A candidate is skipped cheaply when its bounding disc (radius
+    ``reach``) lies off the ray or beyond the current best hit.
 
     Args:
         poses: ``(N, 3)`` rows ``(x, y, heading)``.
-        visible: ``(N,)`` robots that can be seen.
+        offsets: ``(N + 1,)`` CSR offsets into ``candidates``.
+        candidates: Robot indices that each robot's rays test.
         mounts: ``(R, 2)`` ray origins in the body frame.
         angles: ``(R,)`` ray directions in the body frame, radians.
         walls: ``(W, 4)`` wall segments ``(ax, ay, bx, by)``.
@@ -64,7 +68,7 @@ def cast_ring(
     """
     n, rays = poses.shape[0], mounts.shape[0]
     boxes = np.empty((n, 4, 4))
-    for j in range(n):
+    for j in range(n):  # footprint edges of every robot, world frame
         c, s = np.cos(poses[j, 2]), np.sin(poses[j, 2])
         for k in range(4):
             m = (k + 1) % 4
@@ -82,16 +86,15 @@ def cast_ring(
             best = max_range
             for w in range(walls.shape[0]):
                 best = _ray_segment(ox, oy, dx, dy, walls[w], best)
-            for j in range(n):
-                if j == i or not visible[j]:
-                    continue
+            for k in range(offsets[i], offsets[i + 1]):
+                j = candidates[k]
                 qx, qy = poses[j, 0] - ox, poses[j, 1] - oy
                 along = qx * dx + qy * dy
                 if along + reach < 0.0 or along - reach >= best:
                     continue
                 if abs(qx * dy - qy * dx) > reach:
                     continue
-                for k in range(4):
-                    best = _ray_segment(ox, oy, dx, dy, boxes[j, k], best)
+                for e in range(4):
+                    best = _ray_segment(ox, oy, dx, dy, boxes[j, e], best)
             out[i, r] = best
     return out

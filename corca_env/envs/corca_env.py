@@ -17,6 +17,7 @@ from corca_env.physics.robot import footprint_corners
 from corca_env.physics.world import World
 from corca_env.scenarios import ScenarioSpec, build_scenario
 from corca_env.scenarios.registry import scenario_params
+from corca_env.sensors.grid import near_pairs
 from corca_env.sensors.neighbors import PerceivedNeighbors, RangePerception
 from corca_env.sensors.sonar import SonarRing
 
@@ -351,16 +352,14 @@ class CorcaParallelEnv(ParallelEnv):
         self._poses = poses
         self._velocities = world.velocities
         self._turn_rates = world.turn_rates
+        reach = self.config.robot.radius_m
+        cutoff = max(self.config.perception.range_m, self._sonar.reach_m + reach)
+        near = near_pairs(poses[:, :2], visible, cutoff)
         self._sonar_m = self._sonar.scan(
-            poses,
-            visible,
-            self._wall_rows,
-            self._corners,
-            self.config.robot.radius_m,
-            self._sensor_rng,
+            poses, near[0], near[1], self._wall_rows, self._corners, reach, self._sensor_rng
         )
         self._neighbors: PerceivedNeighbors = self._perception.perceive(
-            poses[:, :2], self._velocities, self._radii, visible, self.spec.walls, self._sensor_rng
+            poses[:, :2], self._velocities, self._radii, near, self.spec.walls, self._sensor_rng
         )
         frame = obs_encoding.encode_frames(
             self.config,

@@ -42,7 +42,7 @@ class NeighborPerception(Protocol):
         positions: np.ndarray,
         velocities: np.ndarray,
         radii: np.ndarray,
-        visible: np.ndarray,
+        near: tuple[np.ndarray, np.ndarray, np.ndarray],
         walls: np.ndarray,
         rng: np.random.Generator,
     ) -> PerceivedNeighbors:
@@ -52,7 +52,8 @@ class NeighborPerception(Protocol):
             positions: ``(N, 2)`` robot centres.
             velocities: ``(N, 2)`` robot velocities.
             radii: ``(N,)`` bounding-disc radii.
-            visible: ``(N,)`` robots that take part (others are never perceived).
+            near: :func:`corca_env.sensors.grid.near_pairs` output with a cut-off of at least
+                the perception range (only visible robots appear in it).
             walls: ``(W, 2, 2)`` wall segments (for line of sight).
             rng: Source of the noise draws.
         """
@@ -70,16 +71,19 @@ class RangePerception:
         positions: np.ndarray,
         velocities: np.ndarray,
         radii: np.ndarray,
-        visible: np.ndarray,
+        near: tuple[np.ndarray, np.ndarray, np.ndarray],
         walls: np.ndarray,
         rng: np.random.Generator,
     ) -> PerceivedNeighbors:
         """See :meth:`NeighborPerception.perceive`."""
+        offsets, candidates, distances = near
         table, counts = _neighbor_table(
             positions,
             velocities,
             radii,
-            visible,
+            offsets,
+            candidates,
+            distances,
             walls.reshape(-1, 4),
             self.config.range_m,
             self.config.line_of_sight,
@@ -120,26 +124,26 @@ def _neighbor_table(
     positions: np.ndarray,
     velocities: np.ndarray,
     radii: np.ndarray,
-    visible: np.ndarray,
+    offsets: np.ndarray,
+    candidates: np.ndarray,
+    distances: np.ndarray,
     walls: np.ndarray,
     range_m: float,
     line_of_sight: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Exact perceived-neighbour table and counts (see :class:`PerceivedNeighbors`)."""
+    """Exact perceived-neighbour table and counts (see :class:`PerceivedNeighbors`).
+
+    The table is ``(N, K, 5)`` with ``K`` the largest count, so it stays small in big crowds.
+    """
     n = positions.shape[0]
-    table = np.zeros((n, max(n - 1, 0), 5))
     counts = np.zeros(n, dtype=np.int64)
-    dist = np.empty(n)
+    order = np.empty(candidates.shape[0], dtype=np.int64)
+    dist = np.empty(candidates.shape[0])
     for i in range(n):
-        if not visible[i]:
-            continue
+        lo = offsets[i]
         k = 0
-        order = np.empty(n, dtype=np.int64)
-        for j in range(n):
-            if j == i or not visible[j]:
-                continue
-            dx, dy = positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1]
-            d = np.sqrt(dx * dx + dy * dy)
+        for c in range(lo, offsets[i + 1]):
+            j, d = candidates[c], distances[c]
             if d > range_m:
                 continue
             if line_of_sight and _blocked(
@@ -147,8 +151,8 @@ def _neighbor_table(
             ):
                 continue
             # insertion into the list sorted by distance (ties keep index order)
-            slot = k
-            while slot > 0 and dist[slot - 1] > d:
+            slot = lo + k
+            while slot > lo and dist[slot - 1] > d:
                 dist[slot] = dist[slot - 1]
                 order[slot] = order[slot - 1]
                 slot -= 1
@@ -156,8 +160,11 @@ def _neighbor_table(
             order[slot] = j
             k += 1
         counts[i] = k
-        for slot in range(k):
-            j = order[slot]
+    width = max(counts.max(), 1) if n else 1
+    table = np.zeros((n, width, 5))
+    for i in range(n):
+        for slot in range(counts[i]):
+            j = order[offsets[i] + slot]
             table[i, slot, 0] = positions[j, 0] - positions[i, 0]
             table[i, slot, 1] = positions[j, 1] - positions[i, 1]
             table[i, slot, 2] = velocities[j, 0]

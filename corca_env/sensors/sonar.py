@@ -54,10 +54,16 @@ class SonarRing:
         self._ray_angles = angles.reshape(-1)  # (16 * k,)
         self._ray_mounts = np.repeat(MOUNTS_BODY_M, len(offsets), axis=0)  # (16 * k, 2)
 
+    @property
+    def reach_m(self) -> float:
+        """Largest distance from a robot's centre at which its rays can end."""
+        return float(np.hypot(*MOUNTS_BODY_M.T).max()) + self.config.range_max_m
+
     def scan(
         self,
         poses: np.ndarray,
-        visible: np.ndarray,
+        offsets: np.ndarray,
+        candidates: np.ndarray,
         wall_rows: np.ndarray,
         corners_body: np.ndarray,
         reach_m: float,
@@ -67,7 +73,9 @@ class SonarRing:
 
         Args:
             poses: ``(N, 3)`` rows ``(x, y, heading)``.
-            visible: ``(N,)`` robots that can be seen (removed robots cannot).
+            offsets: ``(N + 1,)`` CSR offsets into ``candidates``.
+            candidates: For each robot, the robots its rays may hit: the visible ones whose
+                centre lies within :attr:`reach_m` plus their footprint radius.
             wall_rows: ``(W, 4)`` wall segments ``(ax, ay, bx, by)``.
             corners_body: ``(4, 2)`` footprint corners in the body frame.
             reach_m: Radius of the disc about the centre of rotation that covers the footprint.
@@ -75,7 +83,8 @@ class SonarRing:
         """
         ranges = cast_ring(
             poses,
-            visible,
+            offsets,
+            candidates,
             self._ray_mounts,
             self._ray_angles,
             wall_rows,

@@ -1,6 +1,7 @@
 import numpy as np
 
 from corca_env.config import PerceptionConfig
+from corca_env.sensors.grid import near_pairs
 from corca_env.sensors.neighbors import RangePerception
 
 POS = np.array([[0.0, 0.0], [3.0, 0.0], [1.0, 0.0], [9.0, 0.0]])
@@ -9,10 +10,10 @@ RADII = np.full(4, 0.4)
 
 
 def _perceive(config: PerceptionConfig, walls: np.ndarray | None = None, seed: int = 0):
-    visible = np.ones(4, dtype=bool)
+    near = near_pairs(POS, np.ones(4, dtype=bool), config.range_m)
     walls = np.zeros((0, 2, 2)) if walls is None else walls
     return RangePerception(config).perceive(
-        POS, VEL, RADII, visible, walls, np.random.default_rng(seed)
+        POS, VEL, RADII, near, walls, np.random.default_rng(seed)
     )
 
 
@@ -33,3 +34,17 @@ def test_noise_is_seeded_and_leaves_radius() -> None:
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a[:, :4], _perceive(PerceptionConfig()).of(0)[:, :4])
     np.testing.assert_array_equal(a[:, 4], 0.4)
+
+
+def test_grid_search_matches_brute_force_in_a_crowd() -> None:
+    rng = np.random.default_rng(3)
+    positions = rng.uniform(0.0, 30.0, (200, 2))
+    visible = rng.random(200) > 0.1
+    offsets, indices, distances = near_pairs(positions, visible, 5.5)
+    gaps = np.hypot(*(positions[:, None] - positions[None]).transpose(2, 0, 1))
+    for i in range(200):
+        expected = np.nonzero((gaps[i] <= 5.5) & visible & visible[i])[0]
+        expected = expected[expected != i]
+        got = indices[offsets[i] : offsets[i + 1]]
+        np.testing.assert_array_equal(got, expected)
+        np.testing.assert_allclose(distances[offsets[i] : offsets[i + 1]], gaps[i, expected])

@@ -5,6 +5,7 @@ import pytest
 
 from corca_env.config import RobotConfig, SonarConfig
 from corca_env.physics.robot import footprint_corners
+from corca_env.sensors.grid import near_pairs
 from corca_env.sensors.sonar import HEADINGS_DEG, MOUNTS_BODY_M, SonarRing
 
 CORNERS = footprint_corners(RobotConfig())
@@ -16,7 +17,10 @@ def _scan(poses: list[list[float]], walls: np.ndarray = NO_WALLS, **sonar: float
     ring = SonarRing(SonarConfig(**sonar))
     poses_arr = np.array(poses, dtype=float)
     visible = np.ones(len(poses_arr), dtype=bool)
-    return ring.scan(poses_arr, visible, walls, CORNERS, REACH, np.random.default_rng(0))
+    offsets, candidates, _ = near_pairs(poses_arr[:, :2], visible, ring.reach_m + REACH)
+    return ring.scan(
+        poses_arr, offsets, candidates, walls, CORNERS, REACH, np.random.default_rng(0)
+    )
 
 
 def test_wall_two_metres_ahead_reads_two_metres() -> None:
@@ -64,7 +68,8 @@ def test_noise_and_dropout_are_seeded() -> None:
     ring = SonarRing(SonarConfig(noise_std_m=0.05, dropout_prob=0.2))
     poses = np.array([[0.0, 0.0, 0.0]])
     walls = np.array([[2.0, -10.0, 2.0, 10.0]])
-    args = (poses, np.ones(1, bool), walls, CORNERS, REACH)
+    offsets, candidates, _ = near_pairs(poses[:, :2], np.ones(1, bool), 6.0)
+    args = (poses, offsets, candidates, walls, CORNERS, REACH)
     a = ring.scan(*args, np.random.default_rng(4))
     b = ring.scan(*args, np.random.default_rng(4))
     c = ring.scan(*args, np.random.default_rng(5))
