@@ -208,6 +208,11 @@ class MonitorConfig:
         v_halt_mps: A robot is slow below this speed. 0.05 m/s is a quarter of the paper's slowest
             non-halt speed (0.2 m/s), so cruising never reads as halted, yet above the residual
             speed of a robot that a contact or a skid leaves drifting.
+        w_halt_radps: A slow robot must also turn slower than this: a differential-drive robot
+            turning in place is manoeuvring, not halted. At 0.2 rad/s the Pioneer's wheels
+            (0.25 m from its centre) roll at 0.05 m/s, i.e. at ``v_halt_mps``, so turning and
+            driving count as motion from the same wheel speed; it is about a ninth of the
+            100 deg/s turn-rate limit, above the residual spin a glancing contact leaves.
         t_halt_s: It is halted once slow for this long (consecutive control steps, each counted as
             ``dt_s``) while active and away from its goal. 1 s is ten steps: far longer than the
             0.2 s a robot at 0.5 m/s^2 needs to cross the slow band when it reverses, short
@@ -231,6 +236,7 @@ class MonitorConfig:
     """
 
     v_halt_mps: float = 0.05
+    w_halt_radps: float = 0.2
     t_halt_s: float = 1.0
     pcs_horizon_s: float = 0.5
     t_deadlock_s: float = 10.0

@@ -89,6 +89,8 @@ class StepRecord:
         time_s: Simulated time at the end of the step.
         positions_world: Robot centres, shape ``(N, 2)``.
         velocities_world: Robot velocities, shape ``(N, 2)``.
+        turn_rates_radps: Robot angular velocities, CCW positive, shape ``(N,)``; the monitor needs
+            them because a differential-drive robot turning in place has no linear speed.
         goals_world: Current goal of each robot, shape ``(N, 2)``.
         at_goal: Robot is at its (final) goal and waiting there, shape ``(N,)``.
         active: Robot still takes part (False after removal), shape ``(N,)``.
@@ -101,6 +103,7 @@ class StepRecord:
     time_s: float
     positions_world: np.ndarray
     velocities_world: np.ndarray
+    turn_rates_radps: np.ndarray
     goals_world: np.ndarray
     at_goal: np.ndarray
     active: np.ndarray

@@ -3,7 +3,8 @@
 A log ending in ``.gz`` is gzip-compressed. Files are written to a temporary file next to the
 target and moved into place with :func:`os.replace` on success, so a log is complete or absent.
 Floats are written with Python's shortest round-trip repr (NaN as ``NaN``), so replaying a log
-with :func:`recompute` reproduces the online metrics exactly.
+with :func:`recompute` reproduces the online metrics exactly. Version 2 added
+:attr:`StepRecord.turn_rates_radps` (the monitor needs it); other versions are rejected.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from corca_env.data_types import EpisodeSetup, StepRecord
 from corca_env.metrics.summary import EpisodeMetrics, SummaryValue
 
 LOG_FORMAT = "corca_env.episode_log"
-LOG_VERSION = 1
+LOG_VERSION = 2
 _BOOL_FIELDS = ("at_goal", "active", "arrived", "touching")
 _INT_FIELDS = ("new_robot_contacts", "new_wall_contacts")
 
@@ -70,6 +71,7 @@ def record_from_dict(data: dict[str, Any]) -> StepRecord:
     fields: dict[str, Any] = {"time_s": float(data["time_s"])}
     for name in ("positions_world", "velocities_world", "goals_world"):
         fields[name] = np.asarray(data[name], dtype=float).reshape(-1, 2)
+    fields["turn_rates_radps"] = np.asarray(data["turn_rates_radps"], dtype=float)
     for name in _BOOL_FIELDS:
         fields[name] = np.asarray(data[name], dtype=bool)
     for name in _INT_FIELDS:

@@ -22,12 +22,18 @@ step, each worth ``dt_s``):
 * Contacts come from :attr:`StepRecord.new_robot_contacts` / ``new_wall_contacts``;
   ``contacts_per_hour`` is robot-robot plus robot-wall per hour of simulated time.
 * ``min_separation_m``: smallest centre-to-centre distance of two active robots (NaN if fewer
-  than two were ever active).
+  than two were ever active), the root of the exact float64 ``dx * dx + dy * dy`` of the closest
+  pair, the same on every machine.
 * ``halt_time_s``, ``deadlock_time_s``, ``stuck_time_s``: robot-seconds halted, flagged
-  ``in_deadlock`` (from the moment it is recognized) and stuck; ``stuck_time_per_robot_s`` lists
-  the stuck time of each robot.
+  ``in_deadlock`` (from the moment it is recognized; collision clusters never are) and stuck,
+  from the monitor's tallies; ``stuck_time_per_robot_s`` lists the stuck time of each robot.
 * ``speed_histogram``: counts of active samples per ``speed_bin_mps`` bin from 0 to the fleet's
   top speed; the last bin also holds speeds above it.
+
+Implementation: :meth:`EpisodeMetrics.update` costs one monitor kernel and one kernel here (numba,
+preallocated state, no Python loop over robots); the speed sum reproduces numpy's pairwise order,
+so the numbers equal those of the plain numpy formulas. The closest pair is found by sort and
+sweep against the running minimum, about O(N) per step for a fleet that keeps its distance.
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from corca_env.config import MonitorConfig
 from corca_env.data_types import EpisodeSetup, StepRecord
@@ -43,16 +50,144 @@ from corca_env.metrics.monitor import DeadlockMonitor, MonitorFlags
 SummaryValue = float | int | list[float] | list[int]
 """A summary entry: a scalar, or a list (histogram, per-robot values)."""
 
+# Rows of EpisodeMetrics' per-robot float state, shape (6, N).
+_PREV_X, _PREV_Y, _PREV_GX, _PREV_GY, _PATH, _SCRATCH = range(6)
+# Entries of its float totals.
+_SPEED_SUM, _MAX_SPEED, _MIN_MOVING, _MIN_SEP_SQ = range(4)
+
 
 def _mean(values: list[float]) -> float:
     return float(np.mean(values)) if values else math.nan
+
+
+@njit("float64(float64[::1], int64, int64)", cache=True)
+def _pairwise_sum(a: np.ndarray, lo: int, n: int) -> float:
+    """``a[lo:lo + n].sum()`` in numpy's own order (pairwise, 8-way unrolled), bit for bit.
+
+    The signature is fixed: a recursive numba function must not be specialized twice.
+    """
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    if n <= 128:
+        r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+        r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+        i = lo + 8
+        end = lo + n - n % 8
+        while i < end:
+            r0, r1, r2, r3 = r0 + a[i], r1 + a[i + 1], r2 + a[i + 2], r3 + a[i + 3]
+            r4, r5, r6, r7 = r4 + a[i + 4], r5 + a[i + 5], r6 + a[i + 6], r7 + a[i + 7]
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < lo + n:
+            res += a[i]
+            i += 1
+        return res
+    half = n // 2
+    half -= half % 8
+    return _pairwise_sum(a, lo, half) + _pairwise_sum(a, lo + half, n - half)
+
+
+@njit(cache=True)
+def _closest_pair_sq(pos: np.ndarray, active: np.ndarray, order: np.ndarray, best: float) -> float:
+    """``min(best, smallest squared distance between two active robots)``, exactly.
+
+    Sort and sweep: ``order`` (all robot indices, kept between steps) is re-sorted by x with an
+    insertion sort, nearly free because robots barely move in a step; then each robot is paired
+    only with the robots to its right that are less than ``sqrt(best)`` away in x. Starting from
+    the episode's running minimum prunes almost every pair, and a pair's value is the same
+    ``dx * dx + dy * dy`` as a full double loop would give.
+    """
+    n = pos.shape[0]
+    k = 0
+    for a in range(n):  # active robots with a finite x first, keeping their previous order
+        i = order[a]
+        if active[i] and math.isfinite(pos[i, 0]):
+            order[a], order[k] = order[k], i
+            k += 1
+    for a in range(1, k):
+        i = order[a]
+        x = pos[i, 0]
+        b = a
+        while b > 0 and pos[order[b - 1], 0] > x:
+            order[b] = order[b - 1]
+            b -= 1
+        order[b] = i
+    for a in range(k):
+        i = order[a]
+        x, y = pos[i, 0], pos[i, 1]
+        for b in range(a + 1, k):
+            j = order[b]
+            dx = pos[j, 0] - x
+            dxx = dx * dx
+            if dxx >= best:  # and so for every robot further right
+                break
+            dy = pos[j, 1] - y
+            d = dxx + dy * dy
+            if d < best:
+                best = d
+    return best
+
+
+@njit(cache=True)
+def _fold(
+    speeds: np.ndarray,
+    pos: np.ndarray,
+    goals: np.ndarray,
+    active: np.ndarray,
+    arrived: np.ndarray,
+    track: np.ndarray,
+    order: np.ndarray,
+    totals: np.ndarray,
+    samples: np.ndarray,
+    histogram: np.ndarray,
+    v_halt: float,
+    bin_width: float,
+) -> int:
+    """Fold one step's speeds, separation and paths into the totals; return the arrivals.
+
+    Without arrivals the step's goals are also stored as the next step's "goals pursued".
+    """
+    n = pos.shape[0]
+    scratch = track[_SCRATCH]
+    k = 0
+    for i in range(n):  # the speeds of the active robots, in order
+        if active[i]:
+            scratch[k] = speeds[i]
+            k += 1
+    if k:
+        samples[0] += k
+        totals[_SPEED_SUM] += _pairwise_sum(scratch, 0, k)
+        last_bin = histogram.size - 1
+        for a in range(k):
+            speed = scratch[a]
+            totals[_MAX_SPEED] = max(totals[_MAX_SPEED], speed)
+            if speed >= v_halt:
+                totals[_MIN_MOVING] = min(totals[_MIN_MOVING], speed)
+            scaled = speed / bin_width  # compared first: casting NaN or inf is undefined
+            histogram[int(scaled) if scaled < last_bin else last_bin] += 1
+    totals[_MIN_SEP_SQ] = _closest_pair_sq(pos, active, order, totals[_MIN_SEP_SQ])
+    arrivals = 0
+    for i in range(n):
+        if active[i]:
+            dx, dy = pos[i, 0] - track[_PREV_X, i], pos[i, 1] - track[_PREV_Y, i]
+            track[_PATH, i] += math.hypot(dx, dy)
+            track[_PREV_X, i], track[_PREV_Y, i] = pos[i, 0], pos[i, 1]
+        arrivals += arrived[i]
+    if not arrivals:
+        for i in range(n):
+            track[_PREV_GX, i], track[_PREV_GY, i] = goals[i, 0], goals[i, 1]
+    return arrivals
 
 
 class EpisodeMetrics:
     """Accumulates every episode metric from one :class:`StepRecord` per step.
 
     The env calls :meth:`update` after each step and puts the returned flags in its infos; an
-    offline replay of a log calls the same method, so both give identical numbers.
+    offline replay of a log calls the same method, so both give identical numbers. The per-step
+    work is one numba kernel here and one in the monitor, over preallocated state.
     """
 
     def __init__(self, config: MonitorConfig, setup: EpisodeSetup) -> None:
@@ -61,87 +196,61 @@ class EpisodeMetrics:
         self.monitor = DeadlockMonitor(config, setup)
         n = len(setup.radii_m)
         top = float(np.max(setup.max_speeds_mps)) if n else 0.0
-        self._bins = max(1, math.ceil(top / config.speed_bin_mps - 1e-9))
-        self._histogram = np.zeros(self._bins, dtype=np.int64)
+        self._histogram = np.zeros(max(1, math.ceil(top / config.speed_bin_mps - 1e-9)), np.int64)
         self._steps = 0
-        self._samples = 0
-        self._speed_sum = 0.0
-        self._max_speed = 0.0
-        self._min_moving = math.inf
-        self._min_sep_sq = math.inf
+        self._samples = np.zeros(1, dtype=np.int64)
+        self._totals = np.array([0.0, 0.0, math.inf, math.inf])
         self._robot_contacts = 0
         self._wall_contacts = 0
-        self._halted_samples = 0
-        self._deadlock_samples = 0
-        self._stuck_samples = np.zeros(n, dtype=np.int64)
-        self._prev_pos = np.array(setup.starts_world, dtype=float)
-        self._prev_goals: np.ndarray | None = None
-        self._path = np.zeros(n)
-        self._leg_start_pos = self._prev_pos.copy()
+        self._track = np.zeros((6, n))
+        self._track[[_PREV_X, _PREV_Y]] = np.asarray(setup.starts_world, dtype=float).T
+        self._order = np.arange(n)
+        self._leg_start_pos = np.array(setup.starts_world, dtype=float)
         self._leg_start_time = np.full(n, math.nan)
         self._ever_arrived = np.zeros(n, dtype=bool)
         self._leg_times: list[float] = []
         self._leg_ratios: list[float] = []
 
+    @property
+    def _prev_goals(self) -> np.ndarray:
+        """Goal each robot pursued before this step, ``(N, 2)``.
+
+        A view of the kernel's state, made on access: a view kept in an attribute would come
+        back from pickling as a detached copy.
+        """
+        return self._track[_PREV_GX : _PREV_GY + 1].T
+
+    @property
+    def _path(self) -> np.ndarray:
+        """Distance travelled on the current leg, ``(N,)`` (a view, as :attr:`_prev_goals`)."""
+        return self._track[_PATH]
+
     def update(self, record: StepRecord) -> MonitorFlags:
         """Fold one step into the metrics and return the monitor's per-robot flags."""
         if self._steps == 0:
             self._leg_start_time[:] = record.time_s - self.setup.dt_s
+            self._prev_goals[:] = record.goals_world
         self._steps += 1
-        vel, pos, active = record.velocities_world, record.positions_world, record.active
-        speeds = np.hypot(vel[:, 0], vel[:, 1])
-        flags = self.monitor.update(record, speeds)
-        everyone = bool(active.all())
-        self._speed_stats(speeds if everyone else speeds[active])
-        self._min_sep_sq = min(self._min_sep_sq, self._min_separation_sq(pos, active))
+        flags = self.monitor.update(record)
+        if _fold(
+            self.monitor.speeds,
+            record.positions_world,
+            record.goals_world,
+            record.active,
+            record.arrived,
+            self._track,
+            self._order,
+            self._totals,
+            self._samples,
+            self._histogram,
+            self.config.v_halt_mps,
+            self.config.speed_bin_mps,
+        ):
+            self._close_legs(record, self._prev_goals)
+            self._prev_goals[:] = record.goals_world
         self._robot_contacts += record.new_robot_contacts
         self._wall_contacts += record.new_wall_contacts
-        self._halted_samples += int(np.count_nonzero(flags.halted))
-        self._deadlock_samples += int(np.count_nonzero(flags.in_deadlock))
-        self._stuck_samples += flags.stuck
-        step = np.hypot(pos[:, 0] - self._prev_pos[:, 0], pos[:, 1] - self._prev_pos[:, 1])
-        if everyone:
-            self._path += step
-            self._prev_pos = pos.copy()
-        else:
-            self._path += np.where(active, step, 0.0)
-            self._prev_pos = np.where(active[:, None], pos, self._prev_pos)
-        if record.arrived.any():
-            pursued = record.goals_world if self._prev_goals is None else self._prev_goals
-            self._close_legs(record, pursued)
-        self._prev_goals = record.goals_world.copy()
         return flags
-
-    def _speed_stats(self, speeds: np.ndarray) -> None:
-        """Fold the speeds of this step's active robots into sums, extremes and the histogram."""
-        if not speeds.size:
-            return
-        self._samples += speeds.size
-        self._speed_sum += float(speeds.sum())
-        self._max_speed = max(self._max_speed, float(speeds.max()))
-        self._min_moving = min(
-            self._min_moving,
-            float(np.min(speeds, where=speeds >= self.config.v_halt_mps, initial=math.inf)),
-        )
-        bins = np.minimum((speeds / self.config.speed_bin_mps).astype(np.int64), self._bins - 1)
-        self._histogram += np.bincount(bins, minlength=self._bins)
-
-    @staticmethod
-    def _min_separation_sq(pos: np.ndarray, active: np.ndarray) -> float:
-        """Smallest squared centre distance between two active robots (inf if fewer than two).
-
-        The closest pair is found from the Gram matrix (one BLAS call, fast for large fleets) and
-        its distance is then recomputed exactly from the two positions.
-        """
-        p = pos if active.all() else pos[active]
-        if len(p) < 2:
-            return math.inf
-        sq = np.einsum("ij,ij->i", p, p)
-        gram = sq[:, None] + sq[None, :] - 2.0 * (p @ p.T)
-        gram.flat[:: len(p) + 1] = math.inf
-        i, j = divmod(int(gram.argmin()), len(p))
-        delta = p[i] - p[j]
-        return float(delta @ delta)
 
     def _close_legs(self, record: StepRecord, pursued: np.ndarray) -> None:
         """Record the legs that end with an arrival at this step and start new ones."""
@@ -164,11 +273,13 @@ class EpisodeMetrics:
         contacts = self._robot_contacts + self._wall_contacts
         n = len(self.setup.radii_m)
         goals = len(self._leg_times)
+        samples = int(self._samples[0])
+        speed_sum, max_speed, min_moving, min_sep_sq = (float(v) for v in self._totals)
         return {
             "duration_s": duration,
-            "max_speed_mps": self._max_speed,
-            "min_moving_speed_mps": self._min_moving if self._min_moving < math.inf else math.nan,
-            "mean_speed_mps": self._speed_sum / self._samples if self._samples else math.nan,
+            "max_speed_mps": max_speed,
+            "min_moving_speed_mps": min_moving if min_moving < math.inf else math.nan,
+            "mean_speed_mps": speed_sum / samples if samples else math.nan,
             "halts_single": mon.halts_single,
             "halts_multiple_separate": mon.halts_multiple_separate,
             "halts_multiple_overlapping": mon.halts_multiple_overlapping,
@@ -182,12 +293,10 @@ class EpisodeMetrics:
             "robot_contacts": self._robot_contacts,
             "wall_contacts": self._wall_contacts,
             "contacts_per_hour": contacts / hours if hours else math.nan,
-            "min_separation_m": math.sqrt(self._min_sep_sq)
-            if self._min_sep_sq < math.inf
-            else math.nan,
-            "halt_time_s": self._halted_samples * dt,
-            "deadlock_time_s": self._deadlock_samples * dt,
-            "stuck_time_s": int(self._stuck_samples.sum()) * dt,
-            "stuck_time_per_robot_s": [int(k) * dt for k in self._stuck_samples],
+            "min_separation_m": math.sqrt(min_sep_sq) if min_sep_sq < math.inf else math.nan,
+            "halt_time_s": mon.halted_steps * dt,
+            "deadlock_time_s": mon.deadlock_steps * dt,
+            "stuck_time_s": int(mon.stuck_steps.sum()) * dt,
+            "stuck_time_per_robot_s": [int(k) * dt for k in mon.stuck_steps],
             "speed_histogram": [int(k) for k in self._histogram],
         }

@@ -15,7 +15,10 @@ DT = 0.1
 
 
 class Script:
-    """A kinematic world: each step moves robots by velocity * dt and emits a StepRecord."""
+    """A kinematic world: each step moves robots by velocity * dt and emits a StepRecord.
+
+    Turn rates only enter the record (headings are not tracked): the monitor reads them directly.
+    """
 
     def __init__(
         self, positions: list[list[float]], goals: list[list[float]], episodic: bool = True
@@ -24,6 +27,7 @@ class Script:
         n = len(self.pos)
         self.goals = np.array(goals, dtype=float)
         self.vel = np.zeros((n, 2))
+        self.turn = np.zeros(n)
         self.at_goal = np.zeros(n, dtype=bool)
         self.active = np.ones(n, dtype=bool)
         self.touching = np.zeros(n, dtype=bool)
@@ -39,12 +43,15 @@ class Script:
     def step(
         self,
         vel: list[list[float]] | None = None,
+        turn: list[float] | None = None,
         arrived: list[bool] | None = None,
         robot_contacts: int = 0,
         wall_contacts: int = 0,
     ) -> StepRecord:
         if vel is not None:
             self.vel = np.array(vel, dtype=float)
+        if turn is not None:
+            self.turn = np.array(turn, dtype=float)
         self.steps += 1
         self.pos = self.pos + self.vel * DT
         n = len(self.pos)
@@ -52,6 +59,7 @@ class Script:
             time_s=self.steps * DT,
             positions_world=self.pos.copy(),
             velocities_world=self.vel.copy(),
+            turn_rates_radps=self.turn.copy(),
             goals_world=self.goals.copy(),
             at_goal=self.at_goal.copy(),
             active=self.active.copy(),

@@ -21,14 +21,23 @@ from corca_env.metrics import (
 
 
 def busy_episode(make_script) -> tuple[object, list[StepRecord]]:
-    """Two robots deadlock face to face, a third halts alone, touches, drives and arrives."""
-    s = make_script([[0.0, 0.0], [1.0, 0.0], [0.0, 5.0]], [[5.0, 0.0], [-4.0, 0.0], [3.0, 5.0]])
+    """Robots 0 and 1 deadlock face to face; robots 2 and 3 halt in contact (a collision), then
+    drive off, and robot 2 arrives."""
+    s = make_script(
+        [[0.0, 0.0], [1.0, 0.0], [0.0, 5.0], [0.8, 5.0]],
+        [[5.0, 0.0], [-4.0, 0.0], [3.0, 5.0], [9.0, 5.0]],
+    )
     records = []
     for k in range(1, 301):
-        s.touching[:] = 150 <= k < 160
-        vel = [[0, 0], [0, 0], [0.0, 0.0] if k < 100 else [0.3137, 0.0]]
+        s.touching[2:] = 50 <= k < 60
+        moving = [0.0, 0.0] if k < 100 else [0.3137, 0.0]
         records.append(
-            s.step(vel=vel, arrived=[False, False, k == 250], robot_contacts=int(k == 150))
+            s.step(
+                vel=[[0, 0], [0, 0], moving, moving],
+                turn=[0.0, 0.0, 0.0, 0.1],  # robot 3 turns, but too slowly to count as moving
+                arrived=[False, False, k == 250, False],
+                robot_contacts=int(k == 50),
+            )
         )
     return s.setup, records
 
@@ -47,6 +56,7 @@ def test_offline_recompute_equals_online(tmp_path: Path, make_script, config, na
     write_log(path, setup, config, records)
     offline = recompute(path)
     assert same(offline, online.summary())
+    assert offline["halts_multiple_overlapping"] == 2
     assert offline["deadlocks"] == 1 and offline["collisions"] == 1
 
 
@@ -62,6 +72,7 @@ def test_read_log_round_trips_records(tmp_path: Path, make_script, config) -> No
         assert got.time_s == want.time_s and got.new_robot_contacts == want.new_robot_contacts
         np.testing.assert_array_equal(got.positions_world, want.positions_world)
         np.testing.assert_array_equal(got.touching, want.touching)
+        np.testing.assert_array_equal(got.turn_rates_radps, want.turn_rates_radps)
         assert got.touching.dtype == bool
 
 

@@ -47,6 +47,15 @@ def test_slow_creep_counts_as_halted_but_cruising_does_not(make_script, config) 
     assert run(m, s, 30, vel=[[0.04, 0.0]])[-1].halted[0]
 
 
+def test_turning_in_place_is_manoeuvring_not_halting(make_script, config) -> None:
+    s = make_script([[0.0, 0.0]], [[10.0, 0.0]])
+    m = DeadlockMonitor(config, s.setup)
+    flags = run(m, s, 30, turn=[-0.5])  # 3 s on the spot, turning away from the goal
+    assert not any(f.halted.any() for f in flags)
+    assert counts(m) == (0, 0, 0, 0, 0)
+    assert run(m, s, N_HALT, turn=[0.1])[-1].halted[0]  # below w_halt_radps: halted
+
+
 def test_robot_waiting_at_goal_is_not_halted(make_script, config) -> None:
     s = make_script([[0.0, 0.0], [5.0, 0.0]], [[0.0, 0.0], [9.0, 0.0]])
     s.at_goal[0] = True
@@ -132,6 +141,26 @@ def test_touching_halted_robots_are_a_collision_counted_once(make_script, config
     s.touching[:] = True
     run(m, s, 5)
     assert counts(m)[2:] == (1, 0, 1)
+
+
+def test_touching_halted_robots_are_a_collision_and_never_a_deadlock(make_script, config):
+    s = make_script([[0.0, 0.0], [0.8, 0.0]], [[5.0, 0.0], [-4.0, 0.0]])
+    s.touching[:] = True
+    m = DeadlockMonitor(config, s.setup)
+    flags = run(m, s, N_HALT + 3 * N_DEADLOCK)  # pinned together far beyond t_deadlock
+    assert counts(m) == (0, 0, 1, 0, 1)
+    assert all(f.in_overlap.all() for f in flags[N_HALT:])
+    assert not any(f.in_deadlock.any() for f in flags)
+
+
+def test_contact_only_after_the_deadlock_leaves_it_a_deadlock(make_script, config) -> None:
+    s = make_script([[0.0, 0.0], [0.8, 0.0]], [[5.0, 0.0], [-4.0, 0.0]])
+    m = DeadlockMonitor(config, s.setup)
+    run(m, s, N_HALT + N_DEADLOCK)
+    s.touching[:] = True
+    flags = run(m, s, 20)
+    assert counts(m) == (0, 0, 1, 1, 0)  # classified once, when the deadline passed untouched
+    assert all(f.in_deadlock.all() for f in flags)
 
 
 def test_touching_while_moving_is_not_a_halt_collision(make_script, config) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import pickle
 
 import pytest
 
@@ -115,3 +116,20 @@ def test_speed_bin_is_configurable(make_script) -> None:
     em = EpisodeMetrics(MonitorConfig(speed_bin_mps=0.1), s.setup)
     em.update(s.step(vel=[[0.75, 0.0]]))  # above the top speed: lands in the last bin
     assert em.summary()["speed_histogram"] == [0, 0, 0, 0, 0, 0, 1]
+
+
+def test_pickled_metrics_continue_identically(make_script, config) -> None:
+    s = make_script([[0.0, 0.0], [1.0, 0.0], [0.0, 3.0]], [[5.0, 0.0], [-4.0, 0.0], [4.0, 3.0]])
+    em = EpisodeMetrics(config, s.setup)
+    records = [
+        s.step(vel=[[0, 0], [0, 0], [0.4 if k < 70 else 0.2, 0]], arrived=[False, False, k == 100])
+        for k in range(1, 151)
+    ]
+    for r in records[:50]:
+        em.update(r)
+    clone = pickle.loads(pickle.dumps(em))
+    for r in records[50:]:
+        em.update(r)
+        clone.update(r)
+    assert clone.summary() == em.summary()
+    assert em.summary()["goals_reached"] == 1 and em.summary()["mean_speed_mps"] > 0
