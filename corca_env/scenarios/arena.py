@@ -86,8 +86,8 @@ class RoamingParams:
     """
 
     num_robots: int = 8
-    side_m: float = 7.0
-    ring_radius_m: float = 2.7
+    side_m: float = 10.0
+    ring_radius_m: float = 4.0
     jitter_m: float = 0.05
     legs: int = 1024
     duration_s: float = 3600.0
@@ -110,21 +110,22 @@ def build_roaming(
 ) -> ScenarioSpec:
     """Robots start on the waypoint circle facing its centre (so facing each other).
 
-    The first goal is the opposite waypoint. Every later leg assigns a fresh random permutation of
-    the waypoints to the robots, never the waypoint a robot has just reached, so robots keep
-    crossing the room and two robots rarely share a target.
+    Every leg, the first included, assigns a fresh random permutation of the waypoints to the
+    robots, never the waypoint a robot stands on or has just reached, so robots keep crossing the
+    room and two robots rarely share a target. (Sending every robot to the opposite point first
+    would start every episode with the exactly symmetric antipodal swap, a different experiment:
+    that is the ``antipodal`` scenario.)
     """
     n = params.num_robots
     angles = 2 * np.pi * np.arange(n) / n
     ring = params.ring_radius_m * np.column_stack((np.cos(angles), np.sin(angles)))
     schedule = np.empty((n, params.legs), dtype=np.int64)
-    schedule[:, 0] = (np.arange(n) + n // 2) % n
-    for leg in range(1, params.legs):
-        while True:
+    previous = np.arange(n)
+    for leg in range(params.legs):
+        perm = rng.permutation(n)
+        while np.any(perm == previous):
             perm = rng.permutation(n)
-            if np.all(perm != schedule[:, leg - 1]):
-                break
-        schedule[:, leg] = perm
+        schedule[:, leg] = previous = perm
     starts = ring + rng.uniform(-params.jitter_m, params.jitter_m, ring.shape)
     half = params.side_m / 2
     return ScenarioSpec(
