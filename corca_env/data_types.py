@@ -63,6 +63,81 @@ class RobotObservation:
 
 
 @dataclass(frozen=True)
+class ObservationBatch:
+    """The structured observations of several robots, stacked: row ``i`` is robot ``agents[i]``'s.
+
+    Batched policies compute every row from that row alone, exactly as the per-robot policy
+    would from :meth:`row`; stacking only saves the per-robot Python overhead.
+
+    Attributes:
+        agents: Agent names, one per row.
+        time_s: Simulated time.
+        positions_world: ``(n, 2)``.
+        headings_rad: ``(n,)``.
+        velocities_world: ``(n, 2)``.
+        turn_rates_radps: ``(n,)``.
+        goals_world: ``(n, 2)``.
+        at_goal: ``(n,)`` bool.
+        sonar_ranges_m: ``(n, 16)``.
+        neighbors: ``(n, K, 5)`` perceived neighbours (:data:`NEIGHBOR_FIELDS`), nearest first,
+            zero-padded past ``neighbor_counts``.
+        neighbor_counts: ``(n,)``.
+        walls: ``(W, 2, 2)`` the known wall map.
+        walls_near: ``(n, W)`` bool: the walls within each robot's wall range.
+        radii_m: ``(n,)``.
+        max_speeds_mps: ``(n,)``.
+        max_turn_rates_radps: ``(n,)``.
+        max_accels_mps2: ``(n,)``.
+        drive: ``diff`` or ``omni``.
+        dt_s: Control step.
+        flat: ``(n, F)`` the flat RL vectors.
+    """
+
+    agents: tuple[str, ...]
+    time_s: float
+    positions_world: np.ndarray
+    headings_rad: np.ndarray
+    velocities_world: np.ndarray
+    turn_rates_radps: np.ndarray
+    goals_world: np.ndarray
+    at_goal: np.ndarray
+    sonar_ranges_m: np.ndarray
+    neighbors: np.ndarray
+    neighbor_counts: np.ndarray
+    walls: np.ndarray
+    walls_near: np.ndarray
+    radii_m: np.ndarray
+    max_speeds_mps: np.ndarray
+    max_turn_rates_radps: np.ndarray
+    max_accels_mps2: np.ndarray
+    drive: str
+    dt_s: float
+    flat: np.ndarray
+
+    def row(self, i: int) -> RobotObservation:
+        """Row ``i`` as the robot's own :class:`RobotObservation`."""
+        return RobotObservation(
+            time_s=self.time_s,
+            position_world=self.positions_world[i],
+            heading_rad=float(self.headings_rad[i]),
+            velocity_world=self.velocities_world[i],
+            turn_rate_radps=float(self.turn_rates_radps[i]),
+            goal_world=self.goals_world[i],
+            at_goal=bool(self.at_goal[i]),
+            sonar_ranges_m=self.sonar_ranges_m[i],
+            neighbors=self.neighbors[i, : self.neighbor_counts[i]],
+            walls=self.walls[self.walls_near[i]],
+            radius_m=float(self.radii_m[i]),
+            max_speed_mps=float(self.max_speeds_mps[i]),
+            max_turn_rate_radps=float(self.max_turn_rates_radps[i]),
+            max_accel_mps2=float(self.max_accels_mps2[i]),
+            drive=self.drive,
+            dt_s=self.dt_s,
+            flat=self.flat[i],
+        )
+
+
+@dataclass(frozen=True)
 class EpisodeSetup:
     """Static facts of an episode that the metrics need (one entry per robot).
 

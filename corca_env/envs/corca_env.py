@@ -9,7 +9,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from corca_env.config import EnvConfig
-from corca_env.data_types import EpisodeSetup, RobotObservation, StepRecord
+from corca_env.data_types import EpisodeSetup, ObservationBatch, RobotObservation, StepRecord
 from corca_env.envs import observation as obs_encoding
 from corca_env.geometry import point_segment_distance
 from corca_env.metrics import EpisodeMetrics
@@ -394,45 +394,49 @@ class CorcaParallelEnv(ParallelEnv):
         vector of the same step.
         """
         i = self._check_agent(agent)
-        return self._robot_observation(i, self._near_walls()[i])
+        return self._batch(np.array([i]), (agent,)).row(0)
 
     def robot_observations(self) -> dict[str, RobotObservation]:
-        """Structured observations of every live agent (walls sorted out in one pass)."""
-        near = self._near_walls()
-        return {
-            a: self._robot_observation(self._agent_index[a], near[self._agent_index[a]])
-            for a in self.agents
-        }
+        """Structured observations of every live agent."""
+        batch = self.observation_batch()
+        return {agent: batch.row(k) for k, agent in enumerate(batch.agents)}
 
-    def _near_walls(self) -> np.ndarray:
-        """``(N, W)`` mask of the walls within each robot's wall range."""
-        walls = self.spec.walls
-        if len(walls) == 0:
-            return np.zeros((self.num_robots, 0), dtype=bool)
-        distances = point_segment_distance(self._poses[:, :2], walls)
-        return distances <= self.config.perception.wall_range_m
+    def observation_batch(self) -> ObservationBatch:
+        """The live agents' structured observations stacked row by row (for batched policies)."""
+        rows = np.array([self._agent_index[a] for a in self.agents], dtype=np.int64)
+        return self._batch(rows, tuple(self.agents))
 
-    def _robot_observation(self, i: int, near_walls: np.ndarray) -> RobotObservation:
-        limits = self._world.limits
+    def _batch(self, rows: np.ndarray, agents: tuple[str, ...]) -> ObservationBatch:
+        """Fresh arrays (never views of env state) for the robots ``rows``."""
         assert self._frames is not None
-        return RobotObservation(
+        limits = self._world.limits
+        walls = self.spec.walls
+        if len(walls):
+            distances = point_segment_distance(self._poses[rows, :2], walls)
+            near = distances <= self.config.perception.wall_range_m
+        else:
+            near = np.zeros((len(rows), 0), dtype=bool)
+        return ObservationBatch(
+            agents=agents,
             time_s=self._step_count * self.config.sim.dt_s,
-            position_world=self._poses[i, :2].copy(),
-            heading_rad=float(self._poses[i, 2]),
-            velocity_world=self._velocities[i].copy(),
-            turn_rate_radps=float(self._turn_rates[i]),
-            goal_world=self._goals[i].copy(),
-            at_goal=bool(self._distances[i] <= self.config.goal_tolerance_m),
-            sonar_ranges_m=self._sonar_m[i].copy(),
-            neighbors=self._neighbors.of(i).copy(),
-            walls=self.spec.walls[near_walls],
-            radius_m=float(self._radii[i]),
-            max_speed_mps=float(limits.max_speed_mps[i]),
-            max_turn_rate_radps=float(limits.max_turn_rate_radps[i]),
-            max_accel_mps2=float(limits.max_accel_mps2[i]),
+            positions_world=self._poses[rows, :2],
+            headings_rad=self._poses[rows, 2],
+            velocities_world=self._velocities[rows],
+            turn_rates_radps=self._turn_rates[rows],
+            goals_world=self._goals[rows],
+            at_goal=self._distances[rows] <= self.config.goal_tolerance_m,
+            sonar_ranges_m=self._sonar_m[rows],
+            neighbors=self._neighbors.table[rows],
+            neighbor_counts=self._neighbors.counts[rows],
+            walls=walls,
+            walls_near=near,
+            radii_m=self._radii[rows],
+            max_speeds_mps=limits.max_speed_mps[rows],
+            max_turn_rates_radps=limits.max_turn_rate_radps[rows],
+            max_accels_mps2=limits.max_accel_mps2[rows],
             drive=self.config.robot.drive,
             dt_s=self.config.sim.dt_s,
-            flat=self._frames[i].copy(),
+            flat=self._frames[rows],
         )
 
     # ------------------------------------------------------------------ metrics and rendering

@@ -13,7 +13,7 @@ import numpy as np
 from corca_env.envs.corca_env import CorcaParallelEnv
 from corca_env.envs.factory import parallel_env
 from corca_env.metrics import EpisodeLogWriter
-from corca_env.policies.registry import make_policy
+from corca_env.policies.team import make_team
 
 
 @dataclass(frozen=True)
@@ -62,23 +62,20 @@ def _log_writer(
 def run_episode(task: EpisodeTask) -> dict[str, Any]:
     """Run one episode to its end and return its summary with the task's identity.
 
-    Each robot gets its own policy instance, reset with its own seed, and acts only on its own
-    :class:`~corca_env.data_types.RobotObservation`.
+    Each robot gets its own controller (see :mod:`corca_env.policies.team`), reset with its own
+    seed, acting only on its own row of the observation batch.
     """
     env = parallel_env(task.scenario, scenario_params=task.scenario_params, **task.env)
     env.reset(seed=task.seed)
-    policies = {agent: make_policy(task.policy, **task.policy_params) for agent in env.agents}
-    for agent_seed, policy in zip(
-        policy_seeds(task.seed, len(policies)), policies.values(), strict=True
-    ):
-        policy.reset(seed=agent_seed)
+    team = make_team(task.policy, **task.policy_params)
+    team.reset(dict(zip(env.agents, policy_seeds(task.seed, len(env.agents)), strict=True)))
     trajectory: list[list[list[float]]] = []
     started = time.perf_counter()
     steps = 0
     with _log_writer(task, env) as writer:
         while env.agents:
-            observations = env.robot_observations()
-            env.step({agent: policies[agent].act(obs) for agent, obs in observations.items()})
+            batch = env.observation_batch()
+            env.step(dict(zip(batch.agents, team.act_batch(batch), strict=True)))
             steps += 1
             if writer is not None:
                 writer.write(env.last_record)

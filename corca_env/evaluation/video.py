@@ -10,7 +10,7 @@ from typing import Any
 
 from corca_env.envs.factory import parallel_env
 from corca_env.evaluation.rollout import policy_seeds
-from corca_env.policies.registry import make_policy
+from corca_env.policies.team import make_team
 
 
 def render_episode(
@@ -36,11 +36,8 @@ def render_episode(
         scenario, render_mode="rgb_array", scenario_params=scenario_params, **overrides
     )
     sim.reset(seed=seed)
-    policies = {a: make_policy(policy, **(policy_params or {})) for a in sim.agents}
-    for agent_seed, instance in zip(
-        policy_seeds(seed, len(policies)), policies.values(), strict=True
-    ):
-        instance.reset(seed=agent_seed)
+    team = make_team(policy, **(policy_params or {}))
+    team.reset(dict(zip(sim.agents, policy_seeds(seed, len(sim.agents)), strict=True)))
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     handle, temp = tempfile.mkstemp(
@@ -56,8 +53,8 @@ def render_episode(
         with imageio.get_writer(temp, **options) as writer:
             writer.append_data(sim.render())  # type: ignore[attr-defined]
             while sim.agents:
-                observations = sim.robot_observations()
-                sim.step({a: policies[a].act(o) for a, o in observations.items()})
+                batch = sim.observation_batch()
+                sim.step(dict(zip(batch.agents, team.act_batch(batch), strict=True)))
                 writer.append_data(sim.render())  # type: ignore[attr-defined]
                 frames += 1
         os.replace(temp, target)

@@ -11,11 +11,14 @@ error this causes (:func:`tracking_error_bound`).
 from __future__ import annotations
 
 import math
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from corca_env.data_types import RobotObservation
+
+FloatArray = TypeVar("FloatArray", float, np.ndarray)
 
 TURN_IN_PLACE_RAD = math.radians(60.0)
 """Heading errors above this are first removed by turning in place."""
@@ -24,12 +27,7 @@ HEADING_STEPS = 2.0
 """The heading error is commanded away over this many control steps (``w = err / (k dt)``)."""
 
 
-def wrap_angle(angle: float) -> float:
-    """Angle wrapped into ``[-pi, pi)``."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-def tracking_error_bound(max_speed_mps: float, dt_s: float) -> float:
+def tracking_error_bound(max_speed_mps: FloatArray, dt_s: float) -> FloatArray:
     """Largest one-step position error of the ``diff`` tracking controller, metres.
 
     Over one control step the holonomic plan moves ``u dt``. The controller drives forward at
@@ -45,7 +43,7 @@ def tracking_error_bound(max_speed_mps: float, dt_s: float) -> float:
     add lag on top).
 
     Args:
-        max_speed_mps: Speed limit of the robot.
+        max_speed_mps: Speed limit of the robot (or an array of them).
         dt_s: Control step.
     """
     return max_speed_mps * dt_s
@@ -59,11 +57,7 @@ def velocity_to_action(
 ) -> np.ndarray:
     """Normalized action in ``[-1, 1]^2`` that tracks ``velocity_world`` on the robot's drive.
 
-    ``omni``: the velocity rotated into the body frame, divided by ``max_speed_mps`` and clipped
-    to the unit disc. ``diff``: zero for a zero velocity; otherwise
-    ``w = clip(err / (heading_steps * dt), +-max_turn_rate)`` with ``err`` the heading error in
-    ``[-pi, pi)``, and ``v = 0`` if ``|err| > turn_in_place_rad`` else
-    ``min(|u| cos(err), max_speed)`` (never backwards).
+    One robot's row of :func:`velocities_to_actions` (see there for the control law).
 
     Args:
         velocity_world: Desired velocity, world frame, m/s.
@@ -74,24 +68,54 @@ def velocity_to_action(
     Raises:
         ValueError: On an unknown drive.
     """
-    ux, uy = (float(c) for c in np.asarray(velocity_world, dtype=np.float64))
-    heading = observation.heading_rad
-    max_speed = observation.max_speed_mps
-    if observation.drive == "omni":
-        c, s = math.cos(heading), math.sin(heading)
-        ax = (c * ux + s * uy) / max_speed
-        ay = (-s * ux + c * uy) / max_speed
-        norm = math.hypot(ax, ay)
-        if norm > 1.0:
-            ax, ay = ax / norm, ay / norm
-        return np.array([ax, ay])
-    if observation.drive != "diff":
-        raise ValueError(f"drive={observation.drive!r}: expected 'diff' or 'omni'")
-    speed = math.hypot(ux, uy)
-    if speed == 0.0:
-        return np.zeros(2)
-    err = wrap_angle(math.atan2(uy, ux) - heading)
-    max_turn = observation.max_turn_rate_radps
-    turn = min(max(err / (heading_steps * observation.dt_s), -max_turn), max_turn)
-    forward = 0.0 if abs(err) > turn_in_place_rad else max(0.0, speed * math.cos(err))
-    return np.array([min(forward, max_speed) / max_speed, turn / max_turn])
+    actions = velocities_to_actions(
+        np.asarray(velocity_world, dtype=np.float64).reshape(1, 2),
+        np.array([observation.heading_rad]),
+        np.array([observation.max_speed_mps]),
+        np.array([observation.max_turn_rate_radps]),
+        observation.dt_s,
+        observation.drive,
+        turn_in_place_rad,
+        heading_steps,
+    )
+    return actions[0]
+
+
+def velocities_to_actions(
+    velocities_world: np.ndarray,
+    headings_rad: np.ndarray,
+    max_speeds_mps: np.ndarray,
+    max_turn_rates_radps: np.ndarray,
+    dt_s: float,
+    drive: str,
+    turn_in_place_rad: float = TURN_IN_PLACE_RAD,
+    heading_steps: float = HEADING_STEPS,
+) -> np.ndarray:
+    """Normalized actions ``(n, 2)`` tracking each row's desired world-frame velocity.
+
+    ``omni``: the velocity rotated into the body frame, divided by the speed limit and clipped
+    to the unit disc. ``diff``: zero for a zero velocity; otherwise
+    ``w = clip(err / (heading_steps * dt), +-max_turn_rate)`` with ``err`` the heading error in
+    ``[-pi, pi)``, and ``v = 0`` if ``|err| > turn_in_place_rad`` else
+    ``min(|u| cos(err), max_speed)`` (never backwards). Rows are independent.
+
+    Raises:
+        ValueError: On an unknown drive.
+    """
+    ux, uy = velocities_world[:, 0], velocities_world[:, 1]
+    if drive == "omni":
+        c, s = np.cos(headings_rad), np.sin(headings_rad)
+        body = np.stack((c * ux + s * uy, -s * ux + c * uy), axis=1) / max_speeds_mps[:, None]
+        norm = np.maximum(np.hypot(body[:, 0], body[:, 1]), 1.0)
+        return np.asarray(body / norm[:, None])
+    if drive != "diff":
+        raise ValueError(f"drive={drive!r}: expected 'diff' or 'omni'")
+    speed = np.hypot(ux, uy)
+    err = (np.arctan2(uy, ux) - headings_rad + np.pi) % (2.0 * np.pi) - np.pi
+    turn = np.clip(err / (heading_steps * dt_s), -max_turn_rates_radps, max_turn_rates_radps)
+    forward = np.where(np.abs(err) > turn_in_place_rad, 0.0, np.maximum(0.0, speed * np.cos(err)))
+    actions = np.stack(
+        (np.minimum(forward, max_speeds_mps) / max_speeds_mps, turn / max_turn_rates_radps), axis=1
+    )
+    actions[speed == 0.0] = 0.0
+    return np.asarray(actions)

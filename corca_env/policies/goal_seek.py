@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -23,12 +21,24 @@ def preferred_velocity(
         slowdown_dist_m: Distance below which the speed is ``max_speed * dist / slowdown_dist_m``
             (0 = no slowdown).
     """
-    delta = np.asarray(goal, dtype=np.float64) - np.asarray(position, dtype=np.float64)
-    dist = math.hypot(delta[0], delta[1])
-    if dist == 0.0:
-        return np.zeros(2)
-    speed = max_speed if dist >= slowdown_dist_m else max_speed * dist / slowdown_dist_m
-    return np.asarray(delta * (speed / dist), dtype=np.float64)
+    return preferred_velocities(
+        np.asarray(position, dtype=np.float64).reshape(1, 2),
+        np.asarray(goal, dtype=np.float64).reshape(1, 2),
+        np.array([max_speed], dtype=np.float64),
+        slowdown_dist_m,
+    )[0]
+
+
+def preferred_velocities(
+    positions: np.ndarray, goals: np.ndarray, max_speeds: np.ndarray, slowdown_dist_m: float
+) -> np.ndarray:
+    """:func:`preferred_velocity` for every row, ``(n, 2)`` (rows are independent)."""
+    delta = goals - positions
+    dist = np.hypot(delta[:, 0], delta[:, 1])
+    slow = dist < slowdown_dist_m
+    speed = np.where(slow, max_speeds * dist / max(slowdown_dist_m, 1e-300), max_speeds)
+    scale = np.divide(speed, dist, out=np.zeros_like(dist), where=dist > 0.0)
+    return np.asarray(delta * scale[:, None])
 
 
 class GoalSeekPolicy:

@@ -2,7 +2,14 @@
 
 from corca_env.policies.orca.lines import ObstacleSet
 from corca_env.policies.orca.params import OrcaParams
-from corca_env.policies.orca.policy import OrcaPolicy
+from corca_env.policies.orca.policy import OrcaBatchPolicy, OrcaPolicy
 from corca_env.policies.orca.velocity import compute_new_velocities, compute_velocity
 
-__all__ = ["ObstacleSet", "OrcaParams", "OrcaPolicy", "compute_new_velocities", "compute_velocity"]
+__all__ = [
+    "ObstacleSet",
+    "OrcaBatchPolicy",
+    "OrcaParams",
+    "OrcaPolicy",
+    "compute_new_velocities",
+    "compute_velocity",
+]

@@ -3,15 +3,32 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 
-from corca_env.data_types import RobotObservation
-from corca_env.policies.drive import tracking_error_bound, velocity_to_action
-from corca_env.policies.goal_seek import preferred_velocity
+from corca_env.data_types import ObservationBatch, RobotObservation
+from corca_env.policies.drive import (
+    tracking_error_bound,
+    velocities_to_actions,
+    velocity_to_action,
+)
+from corca_env.policies.goal_seek import preferred_velocities, preferred_velocity
 from corca_env.policies.orca.lines import ObstacleSet
 from corca_env.policies.orca.params import OrcaParams
-from corca_env.policies.orca.velocity import compute_velocity
+from corca_env.policies.orca.velocity import compute_new_velocities, compute_velocity
+
+
+def planning_radius(
+    params: OrcaParams, radii: np.ndarray, max_speeds: np.ndarray, drive: str, dt_s: float
+) -> np.ndarray:
+    """The disc radius ORCA plans with: own radius + safety margin (+ tracking margin on diff)."""
+    base = np.full_like(radii, params.radius) if params.radius is not None else radii
+    radius = base + params.safety_margin_m
+    if drive == "diff":
+        extra = params.diff_extra_radius_m
+        radius = radius + (tracking_error_bound(max_speeds, dt_s) if extra is None else extra)
+    return np.asarray(radius)
 
 
 class OrcaPolicy:
@@ -58,12 +75,12 @@ class OrcaPolicy:
         """
         p = self.params
         max_speed = p.max_speed if p.max_speed is not None else observation.max_speed_mps
-        radius = (p.radius if p.radius is not None else observation.radius_m) + p.safety_margin_m
-        if observation.drive == "diff":
-            extra = p.diff_extra_radius_m
-            if extra is None:
-                extra = tracking_error_bound(max_speed, observation.dt_s)
-            radius += extra
+        radius = float(
+            planning_radius(
+                p, np.array([observation.radius_m]), np.array([max_speed]), observation.drive,
+                observation.dt_s,
+            )[0]
+        )  # fmt: skip
         position = np.asarray(observation.position_world, dtype=np.float64)
         if pref_velocity is not None:
             pref = np.asarray(pref_velocity, dtype=np.float64)
@@ -102,6 +119,82 @@ class OrcaPolicy:
         if walls is not self._walls and not (
             self._walls is not None and np.array_equal(walls, self._walls)
         ):
+            self._obstacles = ObstacleSet.from_segments(walls)
+        self._walls = walls
+        return self._obstacles
+
+
+class OrcaBatchPolicy:
+    """ORCA for a whole team in one compiled call: one independent controller per row.
+
+    Row ``i``'s velocity comes from row ``i`` of the :class:`ObservationBatch` alone (its own
+    state, goal and perceived neighbours) through
+    :func:`~corca_env.policies.orca.velocity.compute_new_velocities`, so it equals what
+    :class:`OrcaPolicy` computes for that robot. The walls are the known map; ORCA only uses
+    edges within ``time_horizon_obst * max_speed + radius``, which lie within the robot's wall
+    range whenever that range is larger (5 m against about 2 m by default).
+
+    Args:
+        params: ORCA settings; defaults to :class:`OrcaParams`'s.
+    """
+
+    def __init__(self, params: OrcaParams | None = None) -> None:
+        self.params = params if params is not None else OrcaParams()
+        self._singles: dict[str, OrcaPolicy] = {}
+        self._walls: np.ndarray | None = None
+        self._obstacles = ObstacleSet.from_segments(np.zeros((0, 2, 2)))
+
+    def reset(self, seeds: Mapping[str, int | None]) -> None:
+        """One seeded perturbation generator per agent (used only when perturbation is on)."""
+        self._singles = {agent: OrcaPolicy(self.params) for agent in seeds}
+        for agent, seed in seeds.items():
+            self._singles[agent].reset(seed)
+        self._walls = None
+
+    def act_batch(self, batch: ObservationBatch) -> np.ndarray:
+        """Normalized actions ``(n, 2)``, row ``i`` for ``batch.agents[i]``."""
+        p = self.params
+        n = len(batch.agents)
+        max_speeds = np.full(n, p.max_speed) if p.max_speed is not None else batch.max_speeds_mps
+        if p.perturbation_mps > 0.0:
+            pref = np.stack(
+                [self._singles[a].goal_velocity(batch.row(i)) for i, a in enumerate(batch.agents)]
+            )
+        else:
+            pref = preferred_velocities(
+                batch.positions_world, batch.goals_world, max_speeds, p.slowdown_dist_m
+            )
+        radii = planning_radius(p, batch.radii_m, max_speeds, batch.drive, batch.dt_s)
+        states = np.column_stack(
+            (batch.positions_world, batch.velocities_world, pref, radii, max_speeds)
+        )
+        neighbors = batch.neighbors.copy()
+        neighbors[:, :, :2] += batch.positions_world[:, None, :]
+        obstacles = self._obstacle_set(batch.walls)
+        velocities = compute_new_velocities(
+            states,
+            neighbors,
+            batch.neighbor_counts,
+            np.full(neighbors.shape[:2], 0.5),
+            obstacles.vertices,
+            obstacles.links,
+            p.neighbor_dist,
+            p.max_neighbors,
+            p.time_horizon,
+            p.time_horizon_obst,
+            batch.dt_s,
+        )
+        return velocities_to_actions(
+            velocities,
+            batch.headings_rad,
+            batch.max_speeds_mps,
+            batch.max_turn_rates_radps,
+            batch.dt_s,
+            batch.drive,
+        )
+
+    def _obstacle_set(self, walls: np.ndarray) -> ObstacleSet:
+        if self._walls is None or not (walls is self._walls or np.array_equal(walls, self._walls)):
             self._obstacles = ObstacleSet.from_segments(walls)
         self._walls = walls
         return self._obstacles
