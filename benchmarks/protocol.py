@@ -1,0 +1,110 @@
+"""The paper's full protocol (roaming, 8 robots, 120 x 3600 s, ORCA and C-ORCA) against the clock.
+
+Runs every episode through the evaluation API with ``--workers`` processes, then profiles one
+short episode per policy in this process to split the cost of a step into physics, sonar,
+perception, observation encoding, metrics, the rest of the env, and the policy. Prints the wall
+time, simulated seconds per wall second and the breakdown. ``--fraction 0.01`` runs 1 % of the
+episode time (quick check); ``--policies orca`` restricts the set.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from collections import defaultdict
+from collections.abc import Callable
+from typing import Any
+
+import corca_env
+from corca_env.envs import observation as obs_encoding
+from corca_env.evaluation import Experiment, PolicySpec, evaluate
+from corca_env.evaluation.rollout import policy_seeds
+from corca_env.policies.team import make_team
+
+
+def _timed(name: str, totals: dict[str, float], fn: Callable[..., Any]) -> Callable[..., Any]:
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        start = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            totals[name] += time.perf_counter() - start
+
+    return wrapper
+
+
+def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]:
+    """Microseconds per control step spent in each phase of one profiled roaming episode."""
+    totals: dict[str, float] = defaultdict(float)
+    env = corca_env.parallel_env("roaming", duration_s=duration_s)
+    env.reset(seed=seed)
+    env._world.step = _timed("physics", totals, env._world.step)  # type: ignore[method-assign]
+    env._sonar.scan = _timed("sonar", totals, env._sonar.scan)  # type: ignore[method-assign]
+    env._perception.perceive = _timed("perception", totals, env._perception.perceive)  # type: ignore[method-assign]
+    env._metrics.update = _timed("metrics", totals, env._metrics.update)  # type: ignore[method-assign]
+    encode = obs_encoding.encode_frames
+    obs_encoding.encode_frames = _timed("observation", totals, encode)
+    team = make_team(policy)
+    team.reset(dict(zip(env.agents, policy_seeds(seed, len(env.agents)), strict=True)))
+    steps = 0
+    try:
+        while env.agents:
+            start = time.perf_counter()
+            batch = env.observation_batch()
+            actions = team.act_batch(batch)
+            totals["policy (incl. observation batch)"] += time.perf_counter() - start
+            start = time.perf_counter()
+            env.step(dict(zip(batch.agents, actions, strict=True)))
+            totals["env step"] += time.perf_counter() - start
+            steps += 1
+    finally:
+        obs_encoding.encode_frames = encode
+    inner = sum(totals[k] for k in ("physics", "sonar", "perception", "metrics", "observation"))
+    totals["env overhead (dicts, rewards, infos)"] = totals["env step"] - inner
+    return {k: v / steps * 1e6 for k, v in totals.items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument(
+        "--fraction", type=float, default=1.0, help="share of each episode's 3600 s"
+    )
+    parser.add_argument("--episodes", type=int, default=120)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--policies", default="orca,corca")
+    args = parser.parse_args()
+    duration = 3600.0 * args.fraction
+    names = [p for p in args.policies.split(",") if p]
+    experiment = Experiment(
+        name="protocol_benchmark",
+        scenario="roaming",
+        policies=tuple(PolicySpec(n) for n in names),
+        episodes=args.episodes,
+        duration_s=duration,
+        video_s=0.0,
+    )
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        summary = evaluate(experiment, out, workers=args.workers, plots_on=False, video=False)
+        wall = time.perf_counter() - start
+    simulated = duration * args.episodes * len(names)
+    steps = simulated / 0.1
+    print(
+        f"protocol: {len(names)} policies x {args.episodes} episodes x {duration:.0f} s, 8 robots"
+    )
+    print(f"  wall time            {wall:9.1f} s ({wall / 60:.1f} min) with {args.workers} workers")
+    print(f"  simulated / wall     {simulated / wall:9.0f} s/s")
+    print(f"  env steps / s        {steps / wall:9.0f} (all workers)")
+    for name in names:
+        agg = summary[name]
+        speed = agg["mean_speed_mps"]
+        print(f"  {name}: deadlocks {agg['deadlocks']:.0f}, mean speed {speed:.3f} m/s")
+    for name in names:
+        print(f"per-step cost, {name} (one 300 s episode in this process), microseconds:")
+        for phase, us in sorted(breakdown(name, 300.0).items(), key=lambda kv: -kv[1]):
+            print(f"  {phase:40s} {us:8.1f}")
+
+
+if __name__ == "__main__":
+    main()
