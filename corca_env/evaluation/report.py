@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import math
 from collections.abc import Callable, Sequence
-from statistics import NormalDist
 from typing import Any
 
 import numpy as np
@@ -52,20 +52,33 @@ SUMMARY_KEYS = (
 """Scalar per-episode keys that every aggregate reports."""
 
 
+def _t_cdf_upper_half(t: float, dof: int, intervals: int = 400) -> float:
+    """Integral of Student's t density from 0 to ``t`` (Simpson's rule on a smooth integrand)."""
+    log_norm = math.lgamma((dof + 1) / 2) - math.lgamma(dof / 2) - 0.5 * math.log(dof * math.pi)
+    h = t / intervals
+    total = 0.0
+    for k in range(intervals + 1):
+        x = k * h
+        weight = 1 if k in (0, intervals) else (4 if k % 2 else 2)
+        total += weight * math.exp(log_norm - (dof + 1) / 2 * math.log1p(x * x / dof))
+    return total * h / 3
+
+
+@functools.lru_cache(maxsize=256)
 def t_quantile_975(dof: int) -> float:
-    """Two-sided 95 % Student-t quantile (Cornish-Fisher expansion; exact enough for dof >= 2)."""
-    z = NormalDist().inv_cdf(0.975)
+    """Two-sided 95 % Student-t quantile, by bisection on the numerically integrated density."""
     if dof <= 0:
         return math.nan
     if dof == 1:
-        return 12.706
-    v = float(dof)
-    return (
-        z
-        + (z**3 + z) / (4 * v)
-        + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * v**2)
-        + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * v**3)
-    )
+        return math.tan(math.pi * 0.475)  # the Cauchy case, in closed form
+    low, high = 0.0, 20.0
+    for _ in range(40):
+        mid = (low + high) / 2
+        if _t_cdf_upper_half(mid, dof) < 0.475:
+            low = mid
+        else:
+            high = mid
+    return (low + high) / 2
 
 
 def mean_ci95(values: Sequence[float]) -> tuple[float, float]:
