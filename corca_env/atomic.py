@@ -7,6 +7,18 @@ import tempfile
 from pathlib import Path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def publish(temp: str | Path, target: str | Path) -> None:
+    """Give a finished temporary file the usual permissions and move it onto ``target``."""
+    os.chmod(temp, 0o666 & ~_umask())
+    os.replace(temp, target)
+
+
 def atomic_write(path: str | Path, data: str | bytes) -> None:
     """Write ``data`` to a temporary file beside ``path``, then move it into place."""
     target = Path(path)
@@ -17,7 +29,7 @@ def atomic_write(path: str | Path, data: str | bytes) -> None:
             stream.write(data.encode("utf-8") if isinstance(data, str) else data)
             stream.flush()
             os.fsync(stream.fileno())
-        os.replace(temp, target)
+        publish(temp, target)
     except BaseException:
         Path(temp).unlink(missing_ok=True)
         raise

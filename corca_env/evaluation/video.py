@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from corca_env.atomic import publish
 from corca_env.envs.factory import parallel_env
 from corca_env.evaluation.rollout import policy_seeds
 from corca_env.policies.team import make_team
@@ -57,7 +58,7 @@ def render_episode(
                 sim.step(dict(zip(batch.agents, team.act_batch(batch), strict=True)))
                 writer.append_data(sim.render())  # type: ignore[attr-defined]
                 frames += 1
-        os.replace(temp, target)
+        publish(temp, target)
     except BaseException:
         Path(temp).unlink(missing_ok=True)
         raise

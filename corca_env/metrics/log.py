@@ -24,6 +24,7 @@ from typing import IO, Any
 
 import numpy as np
 
+from corca_env.atomic import publish
 from corca_env.config import MonitorConfig, from_dict, to_dict
 from corca_env.data_types import EpisodeSetup, StepRecord
 from corca_env.metrics.summary import EpisodeMetrics, SummaryValue
@@ -135,7 +136,7 @@ class EpisodeLogWriter:
             self._raw.flush()
             os.fsync(self._raw.fileno())
             self._raw.close()
-            os.replace(self._tmp, self.path)
+            publish(self._tmp, self.path)
         except BaseException:
             self.abort()
             raise
