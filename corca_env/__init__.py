@@ -5,10 +5,16 @@ Quick start::
     import corca_env
     env = corca_env.parallel_env("crossing")
     observations, infos = env.reset(seed=0)
+
+    single = corca_env.gym_env("crossing", others="orca")  # Gymnasium: corca/crossing-single-v0
 """
 
 from corca_env.config import ConfigError, EnvConfig
 from corca_env.envs import CorcaParallelEnv, env, env_ids, make, parallel_env, resolve_config
+from corca_env.envs.single_agent import gym_env, register_envs
+from corca_env.scenarios import scenario_names
+
+register_envs(scenario_names())
 
 __version__ = "0.1.0"
 
@@ -18,6 +24,7 @@ __all__ = [
     "EnvConfig",
     "env",
     "env_ids",
+    "gym_env",
     "make",
     "parallel_env",
     "resolve_config",

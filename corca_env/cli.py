@@ -111,7 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("--out", default="runs/episode.mp4")
     rd.set_defaults(func=_render)
 
-    tr = sub.add_parser("train", help="train a shared-parameter policy (train extra)")
+    tr = sub.add_parser(
+        "train", help="train a shared-parameter policy (train extra)", add_help=False
+    )
     tr.add_argument("train_args", nargs=argparse.REMAINDER)
     tr.set_defaults(func=_train)
 
@@ -124,7 +126,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``corca`` console script."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, unknown = parser.parse_known_args(argv)
+    if unknown and args.command != "train":
+        parser.error(f"unrecognized arguments: {' '.join(unknown)}")
+    if args.command == "train":  # every option belongs to corca_env.training's own parser
+        args.train_args = [*unknown, *args.train_args]
     try:
         return int(args.func(args))
     except (ConfigError, ValueError) as err:

@@ -33,13 +33,19 @@ def _random(**params: Any) -> Policy:
     return RandomPolicy(**params)
 
 
+def _sb3(path: str, **params: Any) -> Policy:
+    from corca_env.training.policy import Sb3Policy
+
+    return Sb3Policy(path, **params)
+
+
 _FACTORIES: dict[str, Callable[..., Policy]] = {
     "orca": _orca,
     "goal_seek": _goal_seek,
     "random": _random,
 }
 
-_PREFIX_FACTORIES: dict[str, Callable[..., Policy]] = {}
+_PREFIX_FACTORIES: dict[str, Callable[..., Policy]] = {"sb3": _sb3}
 """``prefix -> factory(arg, **params)`` for names written ``prefix:arg``."""
 
 POLICY_NAMES: tuple[str, ...] = (*_FACTORIES, *(f"{p}:PATH" for p in _PREFIX_FACTORIES))

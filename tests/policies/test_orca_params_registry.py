@@ -49,11 +49,15 @@ def test_wrong_type_is_rejected() -> None:
 
 
 def test_registry_builds_every_named_policy() -> None:
-    assert POLICY_NAMES == ("orca", "goal_seek", "random")
+    assert {"orca", "goal_seek", "random", "sb3:PATH"} <= set(POLICY_NAMES)
     kinds = {"orca": OrcaPolicy, "goal_seek": GoalSeekPolicy, "random": RandomPolicy}
     for name in POLICY_NAMES:
+        if name.endswith(":PATH"):
+            continue  # prefixed names need their argument (tested with their policy)
         policy = make_policy(name)
-        assert isinstance(policy, kinds[name]) and isinstance(policy, Policy)
+        assert isinstance(policy, Policy)
+        if name in kinds:
+            assert isinstance(policy, kinds[name])
 
 
 def test_registry_passes_parameters() -> None:

@@ -1,0 +1,38 @@
+# PPO hyperparameters, rl-zoo3 style: `default` plus one block per training scenario
+# (`corca train --scenario <name>` merges the block onto `default`; `--set key=value` wins).
+# Every robot of every env copy is one SB3 slot with shared parameters, so one rollout holds
+# n_steps x robots x n_envs agent-steps. Keys are checked strictly (corca_env.training.config).
+default:
+  total_timesteps: 1000000
+  n_envs: 1
+  subprocess: false
+  torch_threads: 1
+  checkpoint_every: 200000
+  observation: {neighbors: 0, frame_stack: 1}   # sonar only
+  ppo:
+    learning_rate: 3.0e-4
+    n_steps: 256
+    batch_size: 1024
+    n_epochs: 5
+    gamma: 0.99
+    gae_lambda: 0.95
+    clip_range: 0.2
+    ent_coef: 0.0
+    vf_coef: 0.5
+    max_grad_norm: 0.5
+    log_std_init: -0.5
+    net_arch: [64, 64]
+  eval: {every_steps: 0, episodes: 2, seed: 10000}
+
+# The shipped baseline (models/ppo_baseline): copy 0 runs random rooms, copy 1 the walled
+# crossing (walls nearby); robots park on arrival; sonar + the 4 nearest perceived neighbours.
+# corridor_headon, antipodal_jittered and roaming stay unseen for evaluation.
+random_arena:
+  total_timesteps: 4000000
+  n_envs: 2
+  mix: [crossing]
+  checkpoint_every: 1000000
+  observation: {neighbors: 4, frame_stack: 1}
+  reward: {progress: 1.0, arrival: 10.0, collision: -5.0, time: -0.01, halt: -0.05}
+  ppo: {n_epochs: 10}
+  eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}
