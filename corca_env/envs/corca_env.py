@@ -61,7 +61,9 @@ class CorcaParallelEnv(ParallelEnv):
     ## Episode End
     ``park``: all agents terminate together once every robot has arrived. ``remove``: each agent
     terminates on arrival and leaves the world. ``roam``: robots get their next waypoint on
-    arrival and never terminate. All agents are truncated at the scenario's duration.
+    arrival and never terminate (in ``roaming``, a waypoint of the set that no robot is heading
+    for, drawn from the seeded generator). All agents are truncated after ``max_cycles`` steps
+    if set, else at ``duration_s`` (default: the scenario's).
 
     ## Arguments
     ``config`` (:class:`EnvConfig`), ``render_mode`` (``None``, ``"rgb_array"``, ``"human"``) and
@@ -140,7 +142,7 @@ class CorcaParallelEnv(ParallelEnv):
         """Start an episode; ``seed`` reseeds every generator, ``None`` continues the stream."""
         if seed is not None or self._master_rng is None:
             self._master_rng = np.random.default_rng(seed)
-        scenario_rng, self._sensor_rng = self._master_rng.spawn(2)
+        scenario_rng, self._sensor_rng, self._dispatch_rng = self._master_rng.spawn(3)
         config = self.config
         self.spec: ScenarioSpec = build_scenario(
             config.scenario, config.robot.radius_m, scenario_rng
@@ -319,13 +321,23 @@ class CorcaParallelEnv(ParallelEnv):
                 raise ValueError(f"action of {agent} is not finite: {value.tolist()}")
 
     def _handle_arrivals(self, arrived: np.ndarray) -> None:
+        """Park arrived robots, or give them their next goal when roaming."""
         self._goals_reached += arrived
-        if self.config.finish_mode == "roam":
+        if self.config.finish_mode != "roam":
+            self._parked |= arrived
+            return
+        pool = self.spec.waypoint_pool
+        if pool is None:
             self._leg += arrived
             legs = self._waypoints.shape[1]
             self._goals = self._waypoints[np.arange(self.num_robots), self._leg % legs].copy()
-        else:
-            self._parked |= arrived
+            return
+        goals = self._goals.copy()
+        for i in np.flatnonzero(arrived):  # in index order, each from the seeded dispatch stream
+            taken = np.hypot(*(pool[:, None, :] - goals[None, :, :]).transpose(2, 0, 1)) < 1e-9
+            free = np.flatnonzero(~taken.any(axis=1))
+            goals[i] = pool[free[self._dispatch_rng.integers(len(free))]]
+        self._goals = goals
 
     def _terminated(self, arrived: np.ndarray) -> np.ndarray:
         mode = self.config.finish_mode

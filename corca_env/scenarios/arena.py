@@ -77,23 +77,30 @@ class RoamingParams:
     """The paper's protocol: robots in a small walled room, each sent to waypoint after waypoint.
 
     Attributes:
-        num_robots: Robot count; also the number of waypoints, spaced on a circle.
+        num_robots: Robot count.
+        waypoints: Size of the waypoint set, spaced evenly on a circle (more than the robots,
+            so that a robot always finds a waypoint no one else is heading for).
         side_m: Side of the square room.
         ring_radius_m: Radius of the waypoint circle.
         jitter_m: Uniform jitter of the start positions.
-        legs: Length of each robot's pre-drawn waypoint schedule (it then repeats).
         duration_s: Episode length (the paper: 3600 s).
     """
 
     num_robots: int = 8
+    waypoints: int = 16
     side_m: float = 10.0
     ring_radius_m: float = 4.0
     jitter_m: float = 0.05
-    legs: int = 1024
     duration_s: float = 3600.0
 
     def __post_init__(self) -> None:
         require(self.num_robots >= 2, "scenario.params.num_robots", self.num_robots, ">= 2")
+        require(
+            self.waypoints > self.num_robots,
+            "scenario.params.waypoints",
+            self.waypoints,
+            f"more than num_robots = {self.num_robots}",
+        )
         require(
             0 < self.ring_radius_m < self.side_m / 2,
             "scenario.params.ring_radius_m",
@@ -101,7 +108,6 @@ class RoamingParams:
             f"0 < radius < side_m / 2 = {self.side_m / 2}",
         )
         require(self.jitter_m >= 0, "scenario.params.jitter_m", self.jitter_m, ">= 0")
-        require(self.legs >= 2, "scenario.params.legs", self.legs, ">= 2")
         require(self.duration_s > 0, "scenario.params.duration_s", self.duration_s, "> 0")
 
 
@@ -110,31 +116,29 @@ def build_roaming(
 ) -> ScenarioSpec:
     """Robots start on the waypoint circle facing its centre (so facing each other).
 
-    Every leg, the first included, assigns a fresh random permutation of the waypoints to the
-    robots, never the waypoint a robot stands on or has just reached, so robots keep crossing the
-    room and two robots rarely share a target. (Sending every robot to the opposite point first
-    would start every episode with the exactly symmetric antipodal swap, a different experiment:
-    that is the ``antipodal`` scenario.)
+    Robot ``i`` starts at waypoint ``i * waypoints // num_robots``; its first goal is a distinct
+    random waypoint that is nobody's start. On every arrival the env draws the next goal from
+    the waypoints no robot is heading for (:attr:`ScenarioSpec.waypoint_pool`), so two robots
+    never share a goal: a shared goal would pile robots up at one point, a deadlock of the task
+    assignment rather than of collision avoidance. (Sending every robot to the opposite point
+    would start with the exactly symmetric antipodal swap: that is the ``antipodal`` scenario.)
     """
-    n = params.num_robots
-    angles = 2 * np.pi * np.arange(n) / n
-    ring = params.ring_radius_m * np.column_stack((np.cos(angles), np.sin(angles)))
-    schedule = np.empty((n, params.legs), dtype=np.int64)
-    previous = np.arange(n)
-    for leg in range(params.legs):
-        perm = rng.permutation(n)
-        while np.any(perm == previous):
-            perm = rng.permutation(n)
-        schedule[:, leg] = previous = perm
-    starts = ring + rng.uniform(-params.jitter_m, params.jitter_m, ring.shape)
+    n, m = params.num_robots, params.waypoints
+    angles = 2 * np.pi * np.arange(m) / m
+    pool = params.ring_radius_m * np.column_stack((np.cos(angles), np.sin(angles)))
+    start_index = np.arange(n) * m // n
+    others = np.setdiff1d(np.arange(m), start_index)
+    first = rng.choice(others, size=n, replace=False)
+    starts = pool[start_index] + rng.uniform(-params.jitter_m, params.jitter_m, (n, 2))
     half = params.side_m / 2
     return ScenarioSpec(
         name="roaming",
         walls=box_walls(-half, -half, half, half),
         starts=facing(starts, np.zeros_like(starts)),
-        waypoints=ring[schedule],
+        waypoints=pool[first][:, None, :],
         max_speeds_mps=np.full(n, np.inf),
         bounds=(-half, -half, half, half),
         duration_s=params.duration_s,
         episodic=False,
+        waypoint_pool=pool,
     )

@@ -24,6 +24,8 @@ class ScenarioSpec:
         bounds: ``(xmin, ymin, xmax, ymax)`` of the area to draw.
         duration_s: Episode length.
         episodic: True when each robot has one goal (success is defined); False for roaming.
+        waypoint_pool: Roaming only: the set each next goal is drawn from on arrival (uniformly,
+            among the waypoints no robot is heading for), instead of cycling ``waypoints``.
     """
 
     name: str
@@ -34,6 +36,7 @@ class ScenarioSpec:
     bounds: tuple[float, float, float, float]
     duration_s: float
     episodic: bool
+    waypoint_pool: np.ndarray | None = None
 
     @property
     def num_robots(self) -> int:

@@ -50,3 +50,22 @@ def test_reset_without_seed_continues_the_stream() -> None:
     assert not np.array_equal(first["robot_0"], second["robot_0"])
     again, _ = env.reset(seed=5)
     np.testing.assert_array_equal(first["robot_0"], again["robot_0"])
+
+
+def test_roaming_never_gives_two_robots_the_same_goal() -> None:
+    env = corca_env.parallel_env("roaming", duration_s=120.0)
+    env.reset(seed=2)
+    rng = np.random.default_rng(0)
+    reached = 0
+    while env.agents:
+        batch = env.observation_batch()
+        # steer every robot straight at its goal so that arrivals happen often
+        to_goal = batch.goals_world - batch.positions_world
+        heading = np.arctan2(to_goal[:, 1], to_goal[:, 0]) - batch.headings_rad
+        turn = np.clip(np.angle(np.exp(1j * heading)) / 0.5, -1, 1)
+        actions = np.column_stack((np.cos(heading).clip(0, 1), turn)) + rng.normal(0, 0.01, (8, 2))
+        _, _, _, _, infos = env.step(dict(zip(batch.agents, actions, strict=True)))
+        goals = env.observation_batch().goals_world if env.agents else batch.goals_world
+        assert len(np.unique(goals.round(9), axis=0)) == len(goals)
+        reached = max(reached, sum(info["goals_reached"] for info in infos.values()))
+    assert reached >= 8

@@ -41,11 +41,14 @@ def test_robot_count_is_configurable() -> None:
     assert _spec("crossing", num_robots=12).num_robots == 12
 
 
-def test_roaming_schedule_never_repeats_a_waypoint_back_to_back() -> None:
+def test_roaming_first_goals_are_distinct_and_nobodys_start() -> None:
     spec = _spec("roaming")
     assert not spec.episodic and spec.duration_s == 3600.0
-    same = np.all(spec.waypoints[:, 1:] == spec.waypoints[:, :-1], axis=-1)
-    assert not same.any()
+    assert spec.waypoint_pool is not None and len(spec.waypoint_pool) == 16
+    goals = spec.waypoints[:, 0]
+    assert len(np.unique(goals.round(9), axis=0)) == 8
+    gaps = np.hypot(*(goals[:, None] - spec.starts[None, :, :2]).transpose(2, 0, 1))
+    assert gaps.min() > 1.0
 
 
 def test_overtaking_has_mixed_speeds_and_reversed_goal_order() -> None:
