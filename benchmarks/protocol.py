@@ -19,8 +19,7 @@ from typing import Any
 import corca_env
 from corca_env.envs import observation as obs_encoding
 from corca_env.evaluation import Experiment, PolicySpec, evaluate
-from corca_env.evaluation.rollout import policy_seeds
-from corca_env.policies.team import make_team
+from corca_env.policies.team import make_team, policy_seeds
 
 
 def _timed(name: str, totals: dict[str, float], fn: Callable[..., Any]) -> Callable[..., Any]:

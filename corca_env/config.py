@@ -364,6 +364,15 @@ def unknown_key_error(key: str, allowed: list[str], path: str) -> ConfigError:
     return ConfigError(f"unknown key '{path}{key}'{hint} (allowed: {', '.join(sorted(allowed))})")
 
 
+def unknown_choice_error(path: str, value: str, allowed: list[str]) -> ConfigError:
+    """Build the error for a name that is not one of ``allowed``, with a "did you mean" hint."""
+    close = difflib.get_close_matches(value, allowed, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    return ConfigError(
+        f"{path}={value!r} is not allowed{hint} (expected one of: {', '.join(sorted(allowed))})"
+    )
+
+
 def from_dict(cls: type[T], data: Mapping[str, Any], path: str = "") -> T:
     """Build the frozen dataclass ``cls`` from a mapping, strictly.
 

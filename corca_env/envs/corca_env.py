@@ -13,6 +13,7 @@ from corca_env.data_types import EpisodeSetup, ObservationBatch, RobotObservatio
 from corca_env.envs import observation as obs_encoding
 from corca_env.geometry import point_segment_distance
 from corca_env.metrics import EpisodeMetrics
+from corca_env.metrics.monitor import steps_for
 from corca_env.physics.robot import footprint_corners
 from corca_env.physics.world import World
 from corca_env.scenarios import ScenarioSpec, build_scenario
@@ -156,8 +157,8 @@ class CorcaParallelEnv(ParallelEnv):
         )
         self._wall_rows = self.spec.walls.reshape(-1, 4)
         self._radii = np.full(n, config.robot.radius_m)
-        self._max_steps = config.max_cycles or round(
-            (config.duration_s or self.spec.duration_s) / config.sim.dt_s
+        self._max_steps = config.max_cycles or steps_for(
+            config.duration_s or self.spec.duration_s, config.sim.dt_s
         )
         self._leg = np.zeros(n, dtype=np.int64)
         self._goals = self._waypoints[:, 0].copy()
@@ -436,7 +437,7 @@ class CorcaParallelEnv(ParallelEnv):
             velocities_world=self._velocities[rows],
             turn_rates_radps=self._turn_rates[rows],
             goals_world=self._goals[rows],
-            at_goal=self._distances[rows] <= self.config.goal_tolerance_m,
+            at_goal=self._parked[rows] | (self._distances[rows] <= self.config.goal_tolerance_m),
             sonar_ranges_m=self._sonar_m[rows],
             neighbors=self._neighbors.table[rows],
             neighbor_counts=self._neighbors.counts[rows],
@@ -470,6 +471,11 @@ class CorcaParallelEnv(ParallelEnv):
 
             self._renderer = Renderer(self.render_mode, self.config.render_fps)
         return self._renderer.draw(self)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["_renderer"] = None  # pygame objects do not pickle; drawing restarts lazily
+        return state
 
     def close(self) -> None:
         """Release the window, if any."""

@@ -46,9 +46,11 @@ def parallel_env(
 
     See :func:`resolve_config` for ``scenario_params`` and ``overrides``.
     """
-    if config is not None and (overrides or scenario_params):
-        raise ValueError(f"pass either config or overrides, not both (got {sorted(overrides)})")
-    resolved = config or resolve_config(scenario, scenario_params, **overrides)
+    if config is not None:
+        if overrides or scenario_params:
+            raise ValueError(f"pass either config or overrides, not both (got {sorted(overrides)})")
+        return CorcaParallelEnv(config, render_mode=render_mode)
+    resolved = resolve_config(scenario, scenario_params, **overrides)
     return CorcaParallelEnv(resolved, render_mode=render_mode, scenario_id=scenario)
 
 

@@ -18,13 +18,7 @@ from corca_env.envs.corca_env import CorcaParallelEnv
 from corca_env.envs.factory import parallel_env
 from corca_env.policies.base import Policy
 from corca_env.policies.registry import make_policy
-
-
-def _policy_seeds(seed: int | None, count: int) -> list[int | None]:
-    """Independent per-robot seeds derived from the reset seed (``None`` stays unseeded)."""
-    if seed is None:
-        return [None] * count
-    return [int(s.generate_state(1)[0]) for s in np.random.SeedSequence(seed).spawn(count)]
+from corca_env.policies.team import policy_seeds
 
 
 class SingleAgentEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -80,8 +74,11 @@ class SingleAgentEnv(gym.Env[np.ndarray, np.ndarray]):
         """Reset the world and every other robot's policy (seeds derived from ``seed``)."""
         super().reset(seed=seed)
         observations, infos = self.env.reset(seed=seed, options=options)
+        # Seeds for the others come from this env's own stream, so seed-then-reset() sequences
+        # are reproducible as Gymnasium expects.
+        stream_seed = int(self.np_random.integers(2**63))
         for policy, policy_seed in zip(
-            self._policies.values(), _policy_seeds(seed, len(self.others)), strict=True
+            self._policies.values(), policy_seeds(stream_seed, len(self.others)), strict=True
         ):
             policy.reset(seed=policy_seed)
         return observations[self.learner], infos[self.learner]

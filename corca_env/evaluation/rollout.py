@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from contextlib import AbstractContextManager, nullcontext
+from contextlib import AbstractContextManager, closing, nullcontext
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,7 +13,7 @@ import numpy as np
 from corca_env.envs.corca_env import CorcaParallelEnv
 from corca_env.envs.factory import parallel_env
 from corca_env.metrics import EpisodeLogWriter
-from corca_env.policies.team import make_team
+from corca_env.policies.team import make_team, policy_seeds
 
 
 @dataclass(frozen=True)
@@ -45,12 +45,6 @@ class EpisodeTask:
     trajectory_stride: int = 0
 
 
-def policy_seeds(seed: int, count: int) -> list[int]:
-    """Independent per-robot policy seeds derived from the episode seed."""
-    children = np.random.SeedSequence(seed).spawn(count)
-    return [int(child.generate_state(1)[0]) for child in children]
-
-
 def _log_writer(
     task: EpisodeTask, env: CorcaParallelEnv
 ) -> AbstractContextManager[EpisodeLogWriter | None]:
@@ -72,7 +66,7 @@ def run_episode(task: EpisodeTask) -> dict[str, Any]:
     trajectory: list[list[list[float]]] = []
     started = time.perf_counter()
     steps = 0
-    with _log_writer(task, env) as writer:
+    with closing(env), _log_writer(task, env) as writer:
         while env.agents:
             batch = env.observation_batch()
             env.step(dict(zip(batch.agents, team.act_batch(batch), strict=True)))
@@ -92,5 +86,4 @@ def run_episode(task: EpisodeTask) -> dict[str, Any]:
     }
     if trajectory:
         result["trajectory"] = trajectory
-    env.close()
     return result

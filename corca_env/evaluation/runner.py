@@ -20,13 +20,14 @@ import yaml
 from tqdm import tqdm
 
 from corca_env.atomic import atomic_write
-from corca_env.config import ConfigError, to_dict
+from corca_env.config import ConfigError, EnvConfig, to_dict
 from corca_env.envs.factory import resolve_config
 from corca_env.evaluation import plots
 from corca_env.evaluation.experiment import Experiment
 from corca_env.evaluation.report import aggregate, summary_csv, table_markdown
 from corca_env.evaluation.rollout import EpisodeTask, run_episode
 from corca_env.evaluation.video import render_episode
+from corca_env.policies.team import make_team
 from corca_env.scenarios import build_scenario
 
 TRAJECTORY_STRIDE = 5
@@ -125,6 +126,8 @@ def evaluate(
         The per-policy aggregates written to ``summary.json``.
     """
     out = Path(out_dir)
+    for spec in experiment.policies:
+        make_team(spec.name, **spec.params)  # a bad name or parameter fails before any worker
     env_config = resolve_config(experiment.scenario, experiment.scenario_params, **experiment.env)
     resolved = {"experiment": to_dict(experiment), "env": to_dict(env_config)}
     _check_resume(out, _json_safe(resolved))
@@ -143,7 +146,7 @@ def evaluate(
         out / "table.md", table_markdown(summary, f"{experiment.name}: {experiment.scenario}")
     )
     if plots_on:
-        _write_plots(out, experiment, env_config.monitor.speed_bin_mps, summary, episodes)
+        _write_plots(out, experiment, env_config, summary, episodes)
     if video and experiment.video_s > 0:
         first = experiment.policies[0]
         duration = min(experiment.video_s, experiment.duration_s or experiment.video_s)
@@ -168,14 +171,14 @@ def _nan(episode: dict[str, Any]) -> dict[str, Any]:
 def _write_plots(
     out: Path,
     experiment: Experiment,
-    bin_mps: float,
+    config: EnvConfig,
     summary: dict[str, dict[str, Any]],
     episodes: list[dict[str, Any]],
 ) -> None:
+    bin_mps = config.monitor.speed_bin_mps
     atomic_write(out / "speed_histogram.png", plots.speed_histogram_png(summary, bin_mps))
     atomic_write(out / "halts.png", plots.halt_counts_png(summary))
     example = next(e for e in episodes if e["episode"] == 0)
-    config = resolve_config(experiment.scenario, experiment.scenario_params, **experiment.env)
     spec = build_scenario(config.scenario, config.robot.radius_m, np.random.default_rng(0))
     title = f"{example['policy']} on {experiment.scenario}, episode 0"
     atomic_write(

@@ -10,8 +10,7 @@ from typing import Any
 
 from corca_env.atomic import publish
 from corca_env.envs.factory import parallel_env
-from corca_env.evaluation.rollout import policy_seeds
-from corca_env.policies.team import make_team
+from corca_env.policies.team import make_team, policy_seeds
 
 
 def render_episode(

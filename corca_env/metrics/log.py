@@ -177,12 +177,18 @@ def write_log(
 def _opened(path: str | Path) -> Iterator[tuple[EpisodeSetup, MonitorConfig, Iterator[StepRecord]]]:
     """Open a log: its setup, its thresholds and a lazy iterator over its records."""
     with _text_reader(Path(path)) as stream:
-        header = json.loads(stream.readline())
-        if header.get("format") != LOG_FORMAT or header.get("version") != LOG_VERSION:
-            raise ValueError(
-                f"{path}: not a {LOG_FORMAT} v{LOG_VERSION} file (header {header.get('format')!r}"
-                f" v{header.get('version')!r})"
-            )
+        first = stream.readline()
+        try:
+            header = json.loads(first)
+        except json.JSONDecodeError as err:
+            raise ValueError(f"{path}: not an episode log (first line: {first[:60]!r})") from err
+        if (
+            not isinstance(header, dict)
+            or header.get("format") != LOG_FORMAT
+            or header.get("version") != LOG_VERSION
+        ):
+            found = header if not isinstance(header, dict) else header.get("format")
+            raise ValueError(f"{path}: not a {LOG_FORMAT} v{LOG_VERSION} file (header {found!r})")
         setup = _setup_from_dict(header["setup"])
         config = from_dict(MonitorConfig, header["monitor"], "monitor.")
         yield setup, config, (record_from_dict(json.loads(line)) for line in stream if line.strip())

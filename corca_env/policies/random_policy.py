@@ -11,7 +11,7 @@ class RandomPolicy:
     """Draws each action uniformly from ``[-1, 1]^2`` with a generator seeded in ``reset``."""
 
     def __init__(self) -> None:
-        self._rng = np.random.default_rng()
+        self._rng = np.random.default_rng(0)  # deterministic until reset(seed) reseeds it
 
     def reset(self, seed: int | None = None) -> None:
         """Reseed the generator (``None`` draws fresh entropy)."""

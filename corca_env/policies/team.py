@@ -18,6 +18,13 @@ from corca_env.policies.base import Policy
 from corca_env.policies.registry import make_policy
 
 
+def policy_seeds(seed: int | None, count: int) -> list[int | None]:
+    """Independent per-robot policy seeds derived from an episode seed (``None`` stays None)."""
+    if seed is None:
+        return [None] * count
+    return [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(seed).spawn(count)]
+
+
 class Team(Protocol):
     """Acts for several robots at once, each from its own row of the batch."""
 

@@ -45,7 +45,8 @@ def _draw_separated(
             if len(points) == count:
                 return points
     raise ConfigError(
-        f"random_arena: cannot place {count} {label}s {min_gap:.2f} m apart; enlarge side_m"
+        f"random_arena: cannot place {count} {label}s {min_gap:.2f} m apart in a "
+        f"{2 * half:.2f} m square: enlarge scenario.params.side_m or lower num_robots"
     )
 
 

@@ -18,7 +18,7 @@ from corca_env.config import (
     configs_dir,
     from_dict,
     load_yaml,
-    unknown_key_error,
+    unknown_choice_error,
 )
 from corca_env.scenarios import antipodal, arena, corridors, rooms
 from corca_env.scenarios.spec import ScenarioSpec
@@ -49,14 +49,14 @@ def scenario_file_config(name: str) -> dict[str, Any]:
     """
     names = scenario_names()
     if name not in names:
-        raise unknown_key_error(name, names, "scenario ")
+        raise unknown_choice_error("scenario", name, names)
     return load_yaml(configs_dir() / "scenarios" / f"{name}.yaml")
 
 
 def scenario_params(config: ScenarioConfig) -> Any:
     """Validate a scenario's params against its builder's params class."""
     if config.name not in BUILDERS:
-        raise unknown_key_error(config.name, list(BUILDERS), "scenario.name ")
+        raise unknown_choice_error("scenario.name", config.name, list(BUILDERS))
     params_cls, _ = BUILDERS[config.name]
     return from_dict(params_cls, config.params, "scenario.params.")
 

@@ -21,8 +21,9 @@ class PerceivedNeighbors:
     """Every robot's perceived neighbours, nearest first.
 
     Attributes:
-        table: ``(N, N - 1, 5)`` rows ``(rel_px, rel_py, vx, vy, radius)`` in the world frame;
-            row ``i`` holds robot ``i``'s neighbours, padded with zeros past ``counts[i]``.
+        table: ``(N, K, 5)`` rows ``(rel_px, rel_py, vx, vy, radius)`` in the world frame, with
+            ``K`` the largest count; row ``i`` holds robot ``i``'s neighbours, padded with zeros
+            past ``counts[i]``.
         counts: Number of perceived neighbours of each robot, ``(N,)``.
     """
 

@@ -66,7 +66,7 @@ class SonarRing:
         candidates: np.ndarray,
         wall_rows: np.ndarray,
         corners_body: np.ndarray,
-        reach_m: float,
+        footprint_radius_m: float,
         rng: np.random.Generator,
     ) -> np.ndarray:
         """Ranges of every transducer of every robot, shape ``(N, 16)``, metres.
@@ -78,7 +78,8 @@ class SonarRing:
                 centre lies within :attr:`reach_m` plus their footprint radius.
             wall_rows: ``(W, 4)`` wall segments ``(ax, ay, bx, by)``.
             corners_body: ``(4, 2)`` footprint corners in the body frame.
-            reach_m: Radius of the disc about the centre of rotation that covers the footprint.
+            footprint_radius_m: Radius of the disc about the centre of rotation covering a
+                footprint (lets rays skip robots cheaply).
             rng: Source of noise and dropout draws (only drawn from when they are enabled).
         """
         ranges = cast_ring(
@@ -89,7 +90,7 @@ class SonarRing:
             self._ray_angles,
             wall_rows,
             corners_body,
-            reach_m,
+            footprint_radius_m,
             self.config.range_max_m,
         )
         if self._rays_per_transducer > 1:

@@ -17,6 +17,7 @@ from tqdm import tqdm
 
 from corca_env.evaluation.rollout import EpisodeTask, run_episode
 from corca_env.training.config import EvalSettings
+from corca_env.training.policy import save_model
 
 
 def fleet_rates(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
@@ -80,7 +81,7 @@ class DeadlockEvalCallback(BaseCallback):
     def evaluate(self) -> dict[str, float]:
         """Run the evaluation now, log it and return the rates over all scenarios."""
         started = time.perf_counter()
-        self.model.save(self.model_path)
+        save_model(self.model, self.model_path)
         everything: list[dict[str, Any]] = []
         for scenario in self.scenarios:
             episodes = [run_episode(self._task(scenario, k)) for k in range(self.settings.episodes)]

@@ -7,6 +7,8 @@ network through a small cache keyed by path and modification time (so a re-saved
 from __future__ import annotations
 
 import functools
+import os
+import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -15,12 +17,26 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3 import PPO
 
+from corca_env.atomic import publish
 from corca_env.config import EnvConfig, ObservationConfig, PerceptionConfig, SonarConfig
 from corca_env.data_types import RobotObservation
 from corca_env.envs import observation as obs_encoding
 
 LAYOUT_ATTRIBUTE = "corca_observation_layout"
 """Model attribute, saved in the zip, holding the training observation layout (:func:`layout`)."""
+
+
+def save_model(model: Any, path: str | Path) -> None:
+    """Save an SB3 model atomically: a complete ``.zip`` at ``path`` or the old file untouched."""
+    target = Path(path)
+    handle, temp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=".zip")
+    os.close(handle)
+    try:
+        model.save(temp)
+        publish(temp, target)
+    except BaseException:
+        Path(temp).unlink(missing_ok=True)
+        raise
 
 
 def layout(config: EnvConfig) -> dict[str, float | int]:

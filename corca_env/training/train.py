@@ -28,7 +28,7 @@ from corca_env.config import ConfigError, configs_dir, deep_merge, from_dict, lo
 from corca_env.training.callbacks import DeadlockEvalCallback, TqdmCallback
 from corca_env.training.config import TrainConfig, load_train_config, parse_set
 from corca_env.training.curves import plot_learning_curve
-from corca_env.training.policy import LAYOUT_ATTRIBUTE, layout
+from corca_env.training.policy import LAYOUT_ATTRIBUTE, layout, save_model
 from corca_env.training.vec_env import CorcaVecEnv
 
 
@@ -140,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             progress_bar=rich_bar and not args.no_progress,
         )
         wall = time.perf_counter() - started
-        model.save(run / "model.zip")
+        save_model(model, run / "model.zip")
         eval_s = evaluator.eval_time_s if evaluator else 0.0
         timing = _timing(config, env, model.num_timesteps - start_steps, wall, eval_s)
     finally:

@@ -108,7 +108,9 @@ class CorcaVecEnv(VecEnv):
         observation_space = probes[0].observation_space(probes[0].possible_agents[0])
         action_space = probes[0].action_space(probes[0].possible_agents[0])
         for spec, probe in zip(specs, probes, strict=True):
-            if probe.observation_space(probe.possible_agents[0]) != observation_space:
+            same = probe.observation_space(probe.possible_agents[0]) == observation_space
+            probe.close()
+            if not same:
                 raise ValueError(f"copy {spec.scenario!r} has another observation space")
         self.specs = tuple(specs)
         self.subprocess = subprocess

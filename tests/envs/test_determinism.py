@@ -69,3 +69,25 @@ def test_roaming_never_gives_two_robots_the_same_goal() -> None:
         assert len(np.unique(goals.round(9), axis=0)) == len(goals)
         reached = max(reached, sum(info["goals_reached"] for info in infos.values()))
     assert reached >= 8
+
+
+def test_removed_robots_leave_the_world() -> None:
+    env = corca_env.parallel_env("crossing", finish_mode="remove", duration_s=60.0)
+    env.reset(seed=0)
+    from corca_env.policies.team import make_team
+
+    team = make_team("orca", slowdown_dist_m=0.0)
+    team.reset(dict.fromkeys(env.agents))
+    gone: set[str] = set()
+    while env.agents:
+        batch = env.observation_batch()
+        env.step(dict(zip(batch.agents, team.act_batch(batch), strict=True)))
+        gone |= set(env.possible_agents) - set(env.agents)
+        if gone and env.agents:
+            removed = [env.possible_agents.index(a) for a in gone]
+            seen = env.observation_batch()
+            for k, agent in enumerate(seen.agents):
+                rel = seen.neighbors[k, : seen.neighbor_counts[k], :2] + seen.positions_world[k]
+                for r in removed:
+                    assert not np.any(np.all(np.isclose(rel, env._poses[r, :2]), axis=1)), agent
+    assert gone == set(env.possible_agents)

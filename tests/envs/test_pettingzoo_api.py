@@ -75,3 +75,16 @@ def test_make_by_registered_id() -> None:
     assert env.metadata["name"] == "corca_doorway_v0"
     with pytest.raises(ValueError, match="unknown env id"):
         corca_env.make("corca/nowhere-v0")
+
+
+def test_pickle_after_rendering() -> None:
+    env = corca_env.parallel_env("crossing", render_mode="rgb_array")
+    env.reset(seed=0)
+    assert env.render().shape[2] == 3
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.render().shape == env.render().shape
+
+
+def test_metadata_name_follows_an_explicit_config() -> None:
+    config = corca_env.resolve_config("doorway")
+    assert corca_env.parallel_env(config=config).metadata["name"] == "corca_doorway_v0"

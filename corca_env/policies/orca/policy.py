@@ -46,7 +46,7 @@ class OrcaPolicy:
 
     def __init__(self, params: OrcaParams | None = None) -> None:
         self.params = params if params is not None else OrcaParams()
-        self._rng = np.random.default_rng()
+        self._rng = np.random.default_rng(0)  # deterministic until reset(seed) reseeds it
         self._walls: np.ndarray | None = None
         self._obstacles = ObstacleSet.from_segments(np.zeros((0, 2, 2)))
 
