@@ -73,14 +73,26 @@ def _tasks(experiment: Experiment, out: Path, logs: bool) -> list[EpisodeTask]:
     return tasks
 
 
+def _without_policies(resolved: dict[str, Any]) -> dict[str, Any]:
+    return {**resolved, "experiment": {**resolved["experiment"], "policies": None}}
+
+
 def _check_resume(out: Path, resolved: dict[str, Any]) -> None:
-    """Refuse to mix episodes of a different experiment into an existing folder."""
+    """Refuse to mix episodes of a different experiment into an existing folder.
+
+    The same protocol may gain policies: finished episodes of a policy whose label, name and
+    parameters are unchanged are kept, so adding C-ORCA to a finished ORCA run reuses ORCA's.
+    """
     saved = out / "config.yaml"
     if saved.exists():
         previous = yaml.safe_load(saved.read_text(encoding="utf-8"))
-        if previous != resolved:
+        before = {p["label"] or p["name"]: p for p in previous["experiment"]["policies"]}
+        now = {p["label"] or p["name"]: p for p in resolved["experiment"]["policies"]}
+        clash = [t for t in before.keys() & now.keys() if before[t] != now[t]]
+        if _without_policies(previous) != _without_policies(resolved) or clash:
             raise ConfigError(
-                f"{out} holds a different experiment (config.yaml differs): use a new --out folder"
+                f"{out} holds a different experiment (config.yaml differs"
+                f"{': policy ' + ', '.join(clash) if clash else ''}): use a new --out folder"
             )
     atomic_write(saved, yaml.safe_dump(resolved, sort_keys=False))
 

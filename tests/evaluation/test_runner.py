@@ -57,3 +57,34 @@ def test_experiment_files_are_strict(tmp_path: Path) -> None:
     path.write_text("scenario: roaming\nepisods: 3\n")
     with pytest.raises(ConfigError, match="did you mean 'episodes'"):
         Experiment.from_yaml(path)
+
+
+def test_adding_a_policy_reuses_the_finished_episodes(tmp_path: Path) -> None:
+    first = Experiment(
+        scenario="crossing",
+        policies=(PolicySpec("goal_seek"),),
+        episodes=2,
+        duration_s=5.0,
+        video_s=0.0,
+    )
+    evaluate(first, tmp_path, plots_on=False, video=False)
+    kept = (tmp_path / "episodes" / "goal_seek" / "00000.json").read_text()
+    more = Experiment(
+        scenario="crossing",
+        policies=(PolicySpec("goal_seek"), PolicySpec("random")),
+        episodes=2,
+        duration_s=5.0,
+        video_s=0.0,
+    )
+    summary = evaluate(more, tmp_path, plots_on=False, video=False)
+    assert set(summary) == {"goal_seek", "random"}
+    assert (tmp_path / "episodes" / "goal_seek" / "00000.json").read_text() == kept
+    changed = Experiment(
+        scenario="crossing",
+        policies=(PolicySpec("goal_seek", params={"slowdown_dist_m": 0.5}),),
+        episodes=2,
+        duration_s=5.0,
+        video_s=0.0,
+    )
+    with pytest.raises(ConfigError, match="policy goal_seek"):
+        evaluate(changed, tmp_path, plots_on=False, video=False)
