@@ -21,6 +21,12 @@ def _orca(**params: Any) -> Policy:
     return OrcaPolicy(OrcaParams.from_dict(params))
 
 
+def _corca(**params: Any) -> Policy:
+    from corca_env.policies.corca import CorcaParams, CorcaPolicy
+
+    return CorcaPolicy(CorcaParams.from_dict(params))
+
+
 def _goal_seek(**params: Any) -> Policy:
     from corca_env.policies.goal_seek import GoalSeekPolicy
 
@@ -41,6 +47,7 @@ def _sb3(path: str, **params: Any) -> Policy:
 
 _FACTORIES: dict[str, Callable[..., Policy]] = {
     "orca": _orca,
+    "corca": _corca,
     "goal_seek": _goal_seek,
     "random": _random,
 }

@@ -1,0 +1,45 @@
+# C-ORCA (corca_env.policies.corca.CorcaParams): ORCA plus left-hand-traffic rules; every default
+# spelled out. Definitions of the terms below: corca_env/policies/corca/rules.py.
+
+orca:                         # the ORCA core, as configs/policies/orca.yaml
+  neighbor_dist: 5.0
+  max_neighbors: 10
+  time_horizon: 2.0           # s; 2 s, not 5 s: shared/CORCA-NOTES.md items 3 and 5
+  time_horizon_obst: 2.0
+  radius: null
+  safety_margin_m: 0.05
+  max_speed: null
+  slowdown_dist_m: 1.0
+  perturbation_mps: 0.0       # no random nudge: it does not break symmetric deadlocks (notes item 1)
+  diff_extra_radius_m: null
+
+rules:                        # each rule can be switched off alone
+  right_priority: true        # give way (larger share) to a conflicting crossing robot on the right
+  keep_left: false            # lane left of the goal line while others are near; off: it cost
+                              # crossing and doorway runs in the ablation (as notes item 3 warned)
+  overtaking: true            # pass slower / standing robots on the right; overtaken keeps left
+  left_turn: true             # rotate the preference left while it breaks a half-plane
+  deadlock_recovery: true     # blocked robots yield by the compass convention
+
+thresholds:
+  yield_share: 0.8            # share in a conflict one gives way in (0.5 otherwise; never below)
+  right_min_deg: 15.0         # "on the right": bearing in [-right_max_deg, -right_min_deg]
+  right_max_deg: 150.0
+  same_direction_deg: 45.0    # neighbour velocity within this of the own direction of travel
+  head_on_deg: 30.0           # ... within this of the opposite direction
+  moving_mps: 0.05            # below this a robot is standing
+  slower_mps: 0.1             # slower / faster by at least this along the own direction
+  behind_deg: 30.0            # "behind": bearing within this of 180 deg
+  overtake_range_m: 3.0
+  overtake_clearance_m: 0.2   # lane change done once the lateral gap exceeds radii + this
+  overtake_angle_deg: 20.0    # rightward rotation of the overtaker's preference
+  lane_offset_m: 0.3
+  lane_lookahead_m: 1.5
+  lane_range_m: 3.0
+  left_turn_deg: 30.0         # 20-30 deg worked, 5-10 deg did nothing (notes item 2)
+  block_speed_mps: 0.05       # own speed and ORCA's answer below this: blocked
+  block_range_m: 0.5          # ... by a robot ahead within radii + this
+  block_time_s: 2.0           # blocked this long: apply the compass convention
+  yield_time_s: 3.0           # the yielding robot backs away this long
+  yield_speed_mps: 0.35
+  compass_deadband_m: 0.1

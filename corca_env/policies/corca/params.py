@@ -1,0 +1,125 @@
+"""C-ORCA settings: the rule switches, their thresholds and the ORCA core, loaded strictly."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from corca_env.config import from_dict, load_yaml, require
+from corca_env.policies.orca.params import OrcaParams
+
+
+@dataclass(frozen=True)
+class RuleSwitches:
+    """Which traffic rules are on (each can be switched off alone for ablations).
+
+    Attributes:
+        right_priority: Yield (take the larger share) to a conflicting robot on the right.
+        keep_left: Follow a lane to the left of the straight line to the goal when others are near.
+        overtaking: Pass a slower robot ahead by a lane change to the right; the overtaken keeps
+            left, does not speed up and takes the larger share.
+        left_turn: Rotate the preferred velocity left while, kept, it would collide within the
+            time horizon with a robot not travelling the same way (head-on, crossing, standing).
+        deadlock_recovery: A robot blocked for a while yields by the compass convention.
+    """
+
+    right_priority: bool = True
+    keep_left: bool = False
+    overtaking: bool = True
+    left_turn: bool = True
+    deadlock_recovery: bool = True
+
+
+@dataclass(frozen=True)
+class RuleThresholds:
+    """The numbers that make the rules precise (definitions in :mod:`.rules`).
+
+    Attributes:
+        yield_share: Share of the avoidance taken for a conflicting robot one must give way to
+            (right-hand robot, overtaker); 0.5 is ORCA's reciprocal share, 1.0 all of it.
+        right_min_deg: A robot is "on the right" when its bearing (from the own direction of
+            travel, CCW positive) lies in ``[-right_max_deg, -right_min_deg]``.
+        right_max_deg: See ``right_min_deg``.
+        same_direction_deg: Another robot moves "the same way" when its velocity is within this
+            angle of the own direction of travel.
+        head_on_deg: It comes "head-on" when its velocity is within this angle of the opposite.
+        moving_mps: Slower than this, a robot is "standing" (its direction is undefined).
+        slower_mps: A robot ahead is "slower" when its speed along the own direction is this much
+            below the own preferred speed.
+        behind_deg: "Behind" is a bearing within this angle of straight behind.
+        overtake_range_m: Overtaking is considered for robots closer than this (centres).
+        overtake_clearance_m: The overtaker keeps changing lane until the slower robot's lateral
+            offset exceeds the combined ORCA radius plus this.
+        overtake_angle_deg: Rightward rotation of the overtaker's preferred velocity.
+        lane_offset_m: Keep-left lane, metres left of the line from where the goal was taken to it.
+        lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
+        lane_range_m: The lane is used while a robot that is not moving the same way is closer.
+        left_turn_deg: Leftward rotation of the preferred velocity while it is in conflict.
+        block_speed_mps: Own speed and ORCA's new speed below this, with somewhere to go, is
+            "blocked".
+        block_range_m: ... when a robot ahead is closer than the combined radius plus this.
+        block_time_s: Blocked this long, the robot applies the compass convention once.
+        yield_time_s: A yielding robot backs away for this long.
+        yield_speed_mps: Speed of the back-away manoeuvre.
+        compass_deadband_m: The compass convention compares x, or y when ``|dx|`` is below this.
+    """
+
+    yield_share: float = 0.8
+    right_min_deg: float = 15.0
+    right_max_deg: float = 150.0
+    same_direction_deg: float = 45.0
+    head_on_deg: float = 30.0
+    moving_mps: float = 0.05
+    slower_mps: float = 0.1
+    behind_deg: float = 30.0
+    overtake_range_m: float = 3.0
+    overtake_clearance_m: float = 0.2
+    overtake_angle_deg: float = 20.0
+    lane_offset_m: float = 0.3
+    lane_lookahead_m: float = 1.5
+    lane_range_m: float = 3.0
+    left_turn_deg: float = 30.0
+    block_speed_mps: float = 0.05
+    block_range_m: float = 0.5
+    block_time_s: float = 2.0
+    yield_time_s: float = 3.0
+    yield_speed_mps: float = 0.35
+    compass_deadband_m: float = 0.1
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            require(value >= 0, f.name, value, "a value >= 0")
+        share = self.yield_share
+        require(0.5 <= share <= 1.0, "yield_share", share, "0.5 <= share <= 1 (never below 0.5)")
+        right = self.right_min_deg
+        allowed = f"0 <= right_min_deg < right_max_deg = {self.right_max_deg} <= 180"
+        require(right < self.right_max_deg <= 180, "right_min_deg", right, allowed)
+
+
+@dataclass(frozen=True)
+class CorcaParams:
+    """Everything a :class:`~corca_env.policies.corca.policy.CorcaPolicy` needs.
+
+    Attributes:
+        orca: The ORCA core (horizons, neighbours, margins); shared/CORCA-NOTES.md item 5
+            is why its time horizon stays 2 s.
+        rules: Rule switches.
+        thresholds: Rule thresholds.
+    """
+
+    orca: OrcaParams = field(default_factory=OrcaParams)
+    rules: RuleSwitches = field(default_factory=RuleSwitches)
+    thresholds: RuleThresholds = field(default_factory=RuleThresholds)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> CorcaParams:
+        """Build from a mapping, strictly (errors name the dotted field)."""
+        return from_dict(cls, data, "corca.")
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> CorcaParams:
+        """Load from a YAML file such as ``configs/policies/corca.yaml``."""
+        return cls.from_dict(load_yaml(path))

@@ -1,0 +1,60 @@
+"""C-ORCA in the env: the circular four-way case and the doorway clear; switches turn rules off."""
+
+from typing import Any
+
+import pytest
+
+from corca_env.evaluation.rollout import EpisodeTask, run_episode
+
+FOUR_WAY = {"num_robots": 4, "duration_s": 60.0}
+DOORWAY = {"num_robots": 2, "duration_s": 60.0}
+NOISY = {"position_noise_std_m": 0.02, "velocity_noise_std_mps": 0.02}
+RULES = ("right_priority", "keep_left", "overtaking", "left_turn", "deadlock_recovery")
+
+
+def episode(
+    scenario: str,
+    scenario_params: dict[str, Any],
+    policy: str = "corca",
+    params: dict[str, Any] | None = None,
+    **env: Any,
+) -> dict[str, Any]:
+    task = EpisodeTask(
+        scenario, policy, params or {}, policy, 0, 0, env=env, scenario_params=scenario_params
+    )
+    return run_episode(task)
+
+
+@pytest.mark.parametrize("drive", ["diff", "omni"])
+@pytest.mark.parametrize("noisy", [False, True])
+def test_circular_four_way_yield_clears(drive: str, noisy: bool) -> None:
+    env: dict[str, Any] = {"robot": {"drive": drive}}
+    if noisy:
+        env["perception"] = NOISY
+    result = episode("crossing", FOUR_WAY, **env)
+    assert result["deadlocks"] == 0
+    assert result["robot_contacts"] == 0
+    assert result["success_rate"] == 1.0
+
+
+def test_rules_off_is_orca_and_deadlocks_the_four_way() -> None:
+    off = {"rules": dict.fromkeys(RULES, False)}
+    assert episode("crossing", FOUR_WAY, params=off)["deadlocks"] >= 1
+    assert episode("crossing", FOUR_WAY, policy="orca")["deadlocks"] >= 1
+
+
+@pytest.mark.parametrize("drive", ["diff", "omni"])
+def test_doorway_is_serialized_without_deadlock(drive: str) -> None:
+    result = episode("doorway", DOORWAY, robot={"drive": drive})
+    assert result["deadlocks"] == 0
+    assert result["robot_contacts"] == 0
+    assert result["goals_reached"] >= 1  # one robot went through while the other gave way
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="after giving way, the second robot stops at the door jamb: the straight line to "
+    "its goal grazes the wall corner, a local minimum that goal seeking + ORCA cannot leave",
+)
+def test_doorway_clears_completely() -> None:
+    assert episode("doorway", DOORWAY)["success_rate"] == 1.0

@@ -1,0 +1,167 @@
+"""C-ORCA's rules on hand-built situations: who yields, which side, who changes lane, switches."""
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from corca_env.config import ConfigError, configs_dir
+from corca_env.data_types import RobotObservation
+from corca_env.policies.base import Policy
+from corca_env.policies.corca import CorcaParams, CorcaPolicy, RuleThresholds
+from corca_env.policies.corca import rules as r
+from corca_env.policies.registry import make_policy
+
+Obs = Callable[..., RobotObservation]
+TH = RuleThresholds()
+
+
+def pair(make: Obs, me: tuple, other: tuple, **extra: object) -> RobotObservation:
+    """Observation of ``me = (position, velocity, goal)`` seeing ``other = (position, vel)``."""
+    pos, vel, goal = (np.asarray(v, dtype=float) for v in me)
+    o_pos, o_vel = (np.asarray(v, dtype=float) for v in other)
+    row = np.array([[*(o_pos - pos), *o_vel, 0.402]])
+    return make(position_world=pos, velocity_world=vel, goal_world=goal, neighbors=row, **extra)
+
+
+def shares_of(obs: RobotObservation, params: CorcaParams | None = None) -> np.ndarray:
+    p = params or CorcaParams()
+    rows = obs.neighbors
+    direction = r.unit(obs.goal_world - obs.position_world)
+    combined = obs.radius_m + p.orca.safety_margin_m + rows[:, 4]
+    rel = r.relations(
+        rows[:, :2], rows[:, 2:4], obs.velocity_world, direction, combined, 2.0, p.thresholds
+    )
+    return r.responsibilities(rel, np.zeros(len(rows), dtype=bool), p.rules, p.thresholds)
+
+
+def test_conflict_test_is_point_symmetric() -> None:
+    rng = np.random.default_rng(3)
+    rel_pos = rng.uniform(-3, 3, (500, 2))
+    rel_vel = rng.uniform(-1.4, 1.4, (500, 2))
+    radius = np.full(500, 0.9)
+    a = r.in_velocity_obstacle(rel_pos, rel_vel, radius, 2.0)
+    np.testing.assert_array_equal(a, r.in_velocity_obstacle(-rel_pos, -rel_vel, radius, 2.0))
+    assert a.any() and not a.all()
+
+
+def test_crossing_the_robot_with_the_other_on_its_right_yields(make_observation: Obs) -> None:
+    a = ((0, 0), (0.7, 0), (5, 0))
+    b = ((1.5, -1.5), (0, 0.7), (1.5, 3.5))
+    obs_a = pair(make_observation, a, b[:2])
+    obs_b = pair(make_observation, b, a[:2])
+    assert shares_of(obs_a).tolist() == [TH.yield_share]  # B comes from A's right: A yields
+    assert shares_of(obs_b).tolist() == [0.5]  # A is on B's left: B keeps ORCA's half
+    pref = np.array([0.7, 0.0])
+    alone = CorcaPolicy(CorcaParams.from_dict({"rules": {"left_turn": False}}))
+    plain = CorcaPolicy(
+        CorcaParams.from_dict({"rules": {"left_turn": False, "right_priority": False}})
+    )
+    deviation_on = np.linalg.norm(alone.desired_velocity(obs_a) - pref)
+    deviation_off = np.linalg.norm(plain.desired_velocity(obs_a) - pref)
+    assert deviation_on > deviation_off + 0.05
+
+
+def test_right_priority_switch_leaves_orca_shares(make_observation: Obs) -> None:
+    obs = pair(make_observation, ((0, 0), (0.7, 0), (5, 0)), ((1.5, -1.5), (0, 0.7)))
+    off = CorcaParams.from_dict({"rules": {"right_priority": False}})
+    assert shares_of(obs, off).tolist() == [0.5]
+
+
+@pytest.mark.parametrize("drive", ["omni", "diff"])
+def test_head_on_robots_each_turn_to_their_own_left(make_observation: Obs, drive: str) -> None:
+    a = ((0, 0), (0.5, 0), (5, 0))
+    b = ((2.5, 0), (-0.5, 0), (-2.5, 0))
+    heading_b = {"heading_rad": np.pi}
+    va = CorcaPolicy().desired_velocity(pair(make_observation, a, b[:2], drive=drive))
+    vb = CorcaPolicy().desired_velocity(pair(make_observation, b, a[:2], drive=drive, **heading_b))
+    assert va[1] > 0.05 and vb[1] < -0.05  # A passes north, B south: right side to right side
+    np.testing.assert_allclose(va, -vb, atol=1e-9)  # mirrored conclusions
+    off = CorcaParams.from_dict({"rules": {"left_turn": False}})
+    va_off = CorcaPolicy(off).desired_velocity(pair(make_observation, a, b[:2], drive=drive))
+    assert abs(va_off[1]) < 1e-9  # without the rule ORCA's symmetry stays
+
+
+def test_overtaker_changes_lane_to_the_right_and_overtaken_keeps_left(
+    make_observation: Obs,
+) -> None:
+    fast = ((0, 0), (0.7, 0), (8, 0))
+    slow = ((1.2, 0), (0.3, 0), (6, 0))
+    v_fast = CorcaPolicy().desired_velocity(pair(make_observation, fast, slow[:2]))
+    assert v_fast[1] < -0.05
+    slow_obs = pair(make_observation, slow, fast[:2])
+    v_slow = CorcaPolicy().desired_velocity(slow_obs)
+    assert v_slow[1] > 0.0  # keeps left
+    beside = pair(make_observation, slow, ((-0.8, -0.9), (0.7, 0)))  # passing, not in conflict
+    assert np.hypot(*CorcaPolicy().desired_velocity(beside)) <= 0.3 + 1e-9  # does not speed up
+    rows = slow_obs.neighbors
+    direction = np.array([1.0, 0.0])
+    rel = r.relations(
+        rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, np.array([0.854]), 2.0, TH
+    )
+    behind = r.overtakers(rel, rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, TH)
+    shares = r.responsibilities(rel, behind, CorcaParams().rules, TH)
+    assert behind.tolist() == [True] and shares.tolist() == [TH.yield_share]
+    off = CorcaParams.from_dict({"rules": {"overtaking": False}})
+    v_off = CorcaPolicy(off).desired_velocity(pair(make_observation, fast, slow[:2]))
+    assert abs(v_off[1]) < 1e-9  # follows in its lane
+
+
+def test_keep_left_lane_only_when_switched_on_and_others_near(make_observation: Obs) -> None:
+    obs = pair(make_observation, ((0, 0), (0.5, 0), (6, 0)), ((2.5, 2.0), (0.0, -0.5)))
+    on = CorcaParams.from_dict({"rules": {"keep_left": True, "left_turn": False}})
+    policy = CorcaPolicy(on)
+    policy.desired_velocity(obs)  # the lane starts here
+    moved = pair(make_observation, ((0.5, 0), (0.5, 0), (6, 0)), ((2.5, 2.0), (0.0, -0.5)))
+    assert policy.desired_velocity(moved)[1] > 0.0
+    alone = make_observation(position_world=np.array([0.5, 0]), goal_world=np.array([6.0, 0]))
+    assert abs(policy.desired_velocity(alone)[1]) < 1e-12
+    lane = r.lane_velocity(np.zeros(2), np.zeros(2), np.array([6.0, 0]), 0.3, 1.5, 0.7)
+    np.testing.assert_allclose(np.hypot(*lane), 0.7)
+    assert lane[1] > 0
+
+
+def test_compass_convention_is_antisymmetric() -> None:
+    rng = np.random.default_rng(0)
+    for rel in rng.uniform(-2, 2, (200, 2)):
+        if abs(abs(rel[0]) - TH.compass_deadband_m) > 1e-6:
+            assert r.compass_yields(rel, TH.compass_deadband_m) != r.compass_yields(
+                -rel, TH.compass_deadband_m
+            )
+
+
+@pytest.mark.parametrize(("blocker_x", "yields"), [(0.9, True), (-0.9, False)])
+def test_blocked_robot_yields_by_the_compass(
+    make_observation: Obs, blocker_x: float, yields: bool
+) -> None:
+    only = {
+        k: k == "deadlock_recovery"
+        for k in ("right_priority", "keep_left", "overtaking", "left_turn", "deadlock_recovery")
+    }
+    policy = CorcaPolicy(CorcaParams.from_dict({"rules": only}))
+    obs = pair(
+        make_observation, ((0, 0), (0, 0), (5 * np.sign(blocker_x), 0)), ((blocker_x, 0), (0, 0))
+    )
+    steps = int(TH.block_time_s / obs.dt_s) + 1
+    for _ in range(steps):
+        policy.desired_velocity(obs)
+    assert policy.yielding is yields
+    policy.reset(0)
+    assert not policy.yielding
+    off = CorcaPolicy(CorcaParams.from_dict({"rules": {**only, "deadlock_recovery": False}}))
+    for _ in range(steps):
+        off.desired_velocity(obs)
+    assert not off.yielding
+
+
+def test_params_yaml_registry_and_strict_errors() -> None:
+    assert CorcaParams.from_yaml(configs_dir() / "policies" / "corca.yaml") == CorcaParams()
+    policy = make_policy("corca", rules={"keep_left": True})
+    assert isinstance(policy, Policy) and isinstance(policy, CorcaPolicy)
+    assert policy.params.rules.keep_left and policy.params.rules.right_priority
+    with pytest.raises(ConfigError, match=r"corca\.rules\.keep_lef.*did you mean 'keep_left'"):
+        make_policy("corca", rules={"keep_lef": False})
+    with pytest.raises(ConfigError, match=r"corca\.thresholds\.yield_share"):
+        make_policy("corca", thresholds={"yield_share": 0.3})
+    with pytest.raises(ConfigError, match="right_min_deg"):
+        RuleThresholds(right_min_deg=160.0)
