@@ -4,6 +4,7 @@ name: paper_table1
 scenario: roaming
 policies:
   - {name: orca, label: ORCA}
+  - {name: corca, label: C-ORCA}
 episodes: 120
 duration_s: 3600.0
 seed: 0

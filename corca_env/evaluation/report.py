@@ -27,7 +27,7 @@ PAPER_TABLE1: tuple[tuple[str, str, str, float, float], ...] = (
 )
 """Rows of the paper's Table 1: label, summary key, how episodes combine, ORCA, C-ORCA."""
 
-PAPER_COLUMN = {"orca": 0, "corca": 1}
+PAPER_COLUMN = {"orca": 0, "corca": 1, "c-orca": 1}
 """Which paper value a policy label is compared with."""
 
 EXTRA_ROWS: tuple[tuple[str, str, str], ...] = (

@@ -33,18 +33,22 @@ def test_quick_paper_protocol_writes_every_report_file(tmp_path: Path) -> None:
     assert config["experiment"]["scenario"] == "roaming"
     assert config["env"]["finish_mode"] == "roam"
     summary = json.loads((out / "summary.json").read_text())
-    assert set(summary) == {"ORCA"}
-    assert set(summary["ORCA"]) >= SUMMARY_KEYS
-    assert summary["ORCA"]["simulations"] == 2
-    assert summary["ORCA"]["success_rate"] is None  # roaming has no fixed task
+    assert set(summary) == {"ORCA", "C-ORCA"}
+    for policy in ("ORCA", "C-ORCA"):
+        assert set(summary[policy]) >= SUMMARY_KEYS
+        assert summary[policy]["simulations"] == 2
+        assert summary[policy]["success_rate"] is None  # roaming has no fixed task
     episodes = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
-    assert [e["episode"] for e in episodes] == [0, 1]
+    assert [(e["policy"], e["episode"]) for e in episodes] == [
+        ("ORCA", 0), ("ORCA", 1), ("C-ORCA", 0), ("C-ORCA", 1),
+    ]  # fmt: skip
     assert all(e["duration_s"] == 60.0 for e in episodes)
     rows = list(csv.DictReader((out / "summary.csv").open()))
-    assert rows[0]["policy"] == "ORCA"
+    assert [row["policy"] for row in rows] == ["ORCA", "C-ORCA"]
     table = (out / "table.md").read_text()
     assert "| Several robots halt at one location (deadlock or collision) |" in table
-    assert "252" in table  # the paper's ORCA value stands beside ours
+    assert "| 252 |" in table and "| 0 |" in table  # the paper's values stand beside ours
+    assert "C-ORCA (paper)" in table
 
 
 def test_bad_input_exits_with_a_clear_error(tmp_path: Path) -> None:
