@@ -30,6 +30,13 @@ def require(ok: bool, path: str, value: object, allowed: str) -> None:
         raise ConfigError(f"{path}={value!r} is not allowed: expected {allowed}")
 
 
+def require_positive(config: object, prefix: str, *names: str) -> None:
+    """:func:`require` that each named field of ``config`` is > 0 (``prefix`` starts its path)."""
+    for name in names:
+        value = getattr(config, name)
+        require(value > 0, f"{prefix}{name}", value, "a value > 0")
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """Pioneer 3-AT body, drive and limits (facts and sources: shared/P3AT.md).
@@ -59,10 +66,10 @@ class RobotConfig:
     max_turn_accel_dps2: float = 90.0
 
     def __post_init__(self) -> None:
-        for name in ("length_m", "width_m", "mass_kg", "max_speed_mps", "max_turn_rate_dps"):
-            require(getattr(self, name) > 0, f"robot.{name}", getattr(self, name), "a value > 0")
-        for name in ("max_accel_mps2", "max_turn_accel_dps2"):
-            require(getattr(self, name) > 0, f"robot.{name}", getattr(self, name), "a value > 0")
+        require_positive(
+            self, "robot.", "length_m", "width_m", "mass_kg", "max_speed_mps", "max_turn_rate_dps",
+            "max_accel_mps2", "max_turn_accel_dps2",
+        )  # fmt: skip
         require(self.drive in ("diff", "omni"), "robot.drive", self.drive, "'diff' or 'omni'")
         require(
             abs(self.footprint_offset_m) < self.length_m / 2,

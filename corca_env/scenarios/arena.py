@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from corca_env.config import ConfigError, require
+from corca_env.config import ConfigError, require, require_positive
 from corca_env.scenarios.spec import ScenarioSpec, box_walls, facing
 
 
@@ -28,8 +28,7 @@ class RandomArenaParams:
 
     def __post_init__(self) -> None:
         require(self.num_robots >= 1, "scenario.params.num_robots", self.num_robots, ">= 1")
-        for name in ("side_m", "duration_s"):
-            require(getattr(self, name) > 0, f"scenario.params.{name}", getattr(self, name), "> 0")
+        require_positive(self, "scenario.params.", "side_m", "duration_s")
         require(self.clearance_m >= 0, "scenario.params.clearance_m", self.clearance_m, ">= 0")
 
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from corca_env.config import require
+from corca_env.config import require, require_positive
 from corca_env.scenarios.spec import ScenarioSpec, box_walls
 
 
@@ -35,8 +35,9 @@ class CorridorHeadonParams:
             self.num_robots,
             "an even integer >= 2",
         )
-        for name in ("width_m", "length_m", "row_spacing_m", "duration_s"):
-            require(getattr(self, name) > 0, f"scenario.params.{name}", getattr(self, name), "> 0")
+        require_positive(
+            self, "scenario.params.", "width_m", "length_m", "row_spacing_m", "duration_s"
+        )
 
 
 def build_headon(
@@ -87,8 +88,9 @@ class OvertakingParams:
 
     def __post_init__(self) -> None:
         require(self.num_robots >= 2, "scenario.params.num_robots", self.num_robots, ">= 2")
-        for name in ("width_m", "spacing_m", "slow_speed_mps", "duration_s"):
-            require(getattr(self, name) > 0, f"scenario.params.{name}", getattr(self, name), "> 0")
+        require_positive(
+            self, "scenario.params.", "width_m", "spacing_m", "slow_speed_mps", "duration_s"
+        )
 
 
 def build_overtaking(

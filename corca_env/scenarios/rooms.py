@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from corca_env.config import require
+from corca_env.config import require, require_positive
 from corca_env.scenarios.spec import ScenarioSpec, box_walls, facing
 
 
@@ -39,8 +39,15 @@ class CrossingParams:
             self.num_robots,
             "a multiple of 4",
         )
-        for name in ("arm_width_m", "arm_length_m", "first_offset_m", "spacing_m", "duration_s"):
-            require(getattr(self, name) > 0, f"scenario.params.{name}", getattr(self, name), "> 0")
+        require_positive(
+            self,
+            "scenario.params.",
+            "arm_width_m",
+            "arm_length_m",
+            "first_offset_m",
+            "spacing_m",
+            "duration_s",
+        )
 
 
 def build_crossing(
@@ -115,8 +122,7 @@ class DoorwayParams:
             self.gap_m,
             f"0 < gap_m < room_height_m = {self.room_height_m}",
         )
-        for name in ("room_width_m", "room_height_m", "duration_s"):
-            require(getattr(self, name) > 0, f"scenario.params.{name}", getattr(self, name), "> 0")
+        require_positive(self, "scenario.params.", "room_width_m", "room_height_m", "duration_s")
 
 
 def build_doorway(

@@ -16,6 +16,7 @@ from corca_env.policies.orca import (
     compute_new_velocities,
     compute_velocity,
 )
+from corca_env.policies.orca.lines import WallCache
 
 Obs = Callable[..., RobotObservation]
 
@@ -70,14 +71,14 @@ def test_radius_and_speed_overrides(make_observation: Obs) -> None:
     np.testing.assert_allclose(OrcaPolicy(params).desired_velocity(obs), expected, atol=1e-12)
 
 
-def test_wall_obstacle_set_is_rebuilt_only_when_walls_change(make_observation: Obs) -> None:
-    policy = OrcaPolicy()
-    policy.act(make_observation(walls=WALL))
-    first = policy._obstacles
-    policy.act(make_observation(walls=WALL.copy()))
-    assert policy._obstacles is first
-    policy.act(make_observation(walls=WALL + 0.1))
-    assert policy._obstacles is not first
+def test_wall_obstacle_set_is_rebuilt_only_when_walls_change() -> None:
+    cache = WallCache()
+    first = cache.get(WALL)
+    assert cache.get(WALL.copy()) is first
+    moved = cache.get(WALL + 0.1)
+    assert moved is not first
+    cache.clear()
+    assert cache.get(WALL + 0.1) is not moved
 
 
 def test_perturbation_is_seeded(make_observation: Obs) -> None:

@@ -9,9 +9,10 @@ import numpy as np
 from corca_env.data_types import RobotObservation
 from corca_env.policies.corca import rules
 from corca_env.policies.corca.params import CorcaParams
-from corca_env.policies.drive import tracking_error_bound, velocity_to_action
+from corca_env.policies.drive import velocity_to_action
 from corca_env.policies.goal_seek import preferred_velocity
-from corca_env.policies.orca.lines import ObstacleSet
+from corca_env.policies.orca.lines import WallCache
+from corca_env.policies.orca.policy import planning_radius
 from corca_env.policies.orca.velocity import compute_velocity
 
 
@@ -31,8 +32,7 @@ class CorcaPolicy:
 
     def __init__(self, params: CorcaParams | None = None) -> None:
         self.params = params if params is not None else CorcaParams()
-        self._walls: np.ndarray | None = None
-        self._obstacles = ObstacleSet.from_segments(np.zeros((0, 2, 2)))
+        self._walls = WallCache()
         self.reset()
 
     def reset(self, seed: int | None = None) -> None:
@@ -42,7 +42,7 @@ class CorcaPolicy:
         self._blocked_s = 0.0
         self._yield_s = 0.0
         self._yield_dir = np.zeros(2)
-        self._walls = None
+        self._walls.clear()
 
     @property
     def yielding(self) -> bool:
@@ -86,7 +86,7 @@ class CorcaPolicy:
             pref = self._shape_preference(
                 pref0, position, goal, direction, rel, rows, overtaken_by, radius, observation
             )
-        obstacles = self._obstacle_set(observation.walls)
+        obstacles = self._walls.get(observation.walls)
         new = compute_velocity(
             position,
             velocity,
@@ -191,19 +191,8 @@ class CorcaPolicy:
         """The ORCA disc radius and speed limit, resolved as :class:`OrcaPolicy` does."""
         o = self.params.orca
         max_speed = o.max_speed if o.max_speed is not None else observation.max_speed_mps
-        radius = (o.radius if o.radius is not None else observation.radius_m) + o.safety_margin_m
-        if observation.drive == "diff":
-            extra = o.diff_extra_radius_m
-            radius += (
-                extra if extra is not None else tracking_error_bound(max_speed, observation.dt_s)
-            )
-        return radius, max_speed
-
-    def _obstacle_set(self, walls: np.ndarray) -> ObstacleSet:
-        """The cached wall obstacle set, rebuilt when the walls change."""
-        if walls is not self._walls and not (
-            self._walls is not None and np.array_equal(walls, self._walls)
-        ):
-            self._obstacles = ObstacleSet.from_segments(walls)
-        self._walls = walls
-        return self._obstacles
+        radius = planning_radius(
+            o, np.array([observation.radius_m]), np.array([max_speed]), observation.drive,
+            observation.dt_s,
+        )  # fmt: skip
+        return float(radius[0]), max_speed

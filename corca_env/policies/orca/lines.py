@@ -106,6 +106,25 @@ class ObstacleSet:
         return cls(vertices, np.ascontiguousarray(links, dtype=np.int64))
 
 
+class WallCache:
+    """A robot's known walls as an :class:`ObstacleSet`, rebuilt only when the walls change."""
+
+    def __init__(self) -> None:
+        self._walls: np.ndarray | None = None
+        self._obstacles = ObstacleSet.from_segments(np.zeros((0, 2, 2)))
+
+    def clear(self) -> None:
+        """Forget the walls (a new episode may have others)."""
+        self._walls = None
+
+    def get(self, walls: np.ndarray) -> ObstacleSet:
+        """The obstacle set of ``walls`` (``(m, 2, 2)`` segments)."""
+        if self._walls is None or not (walls is self._walls or np.array_equal(walls, self._walls)):
+            self._obstacles = ObstacleSet.from_segments(walls)
+        self._walls = walls
+        return self._obstacles
+
+
 @njit(cache=True)
 def det(ax: float, ay: float, bx: float, by: float) -> float:
     """2-D cross product ``a x b`` (positive when ``b`` turns left from ``a``)."""

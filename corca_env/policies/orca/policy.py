@@ -14,7 +14,7 @@ from corca_env.policies.drive import (
     velocity_to_action,
 )
 from corca_env.policies.goal_seek import preferred_velocities, preferred_velocity
-from corca_env.policies.orca.lines import ObstacleSet
+from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.params import OrcaParams
 from corca_env.policies.orca.velocity import compute_new_velocities, compute_velocity
 
@@ -47,13 +47,12 @@ class OrcaPolicy:
     def __init__(self, params: OrcaParams | None = None) -> None:
         self.params = params if params is not None else OrcaParams()
         self._rng = np.random.default_rng(0)  # deterministic until reset(seed) reseeds it
-        self._walls: np.ndarray | None = None
-        self._obstacles = ObstacleSet.from_segments(np.zeros((0, 2, 2)))
+        self._walls = WallCache()
 
     def reset(self, seed: int | None = None) -> None:
         """Reseed the perturbation generator and forget the cached walls."""
         self._rng = np.random.default_rng(seed)
-        self._walls = None
+        self._walls.clear()
 
     def act(self, observation: RobotObservation) -> np.ndarray:
         """Normalized action, shape ``(2,)``, in ``[-1, 1]``."""
@@ -95,7 +94,7 @@ class OrcaPolicy:
             radius,
             max_speed,
             neighbors,
-            self._obstacle_set(observation.walls),
+            self._walls.get(observation.walls),
             p,
             observation.dt_s,
             responsibility=responsibility,
@@ -113,15 +112,6 @@ class OrcaPolicy:
                 [math.cos(angle), math.sin(angle)]
             )
         return pref
-
-    def _obstacle_set(self, walls: np.ndarray) -> ObstacleSet:
-        """The cached obstacle set, rebuilt when the wall array is new and differs in value."""
-        if walls is not self._walls and not (
-            self._walls is not None and np.array_equal(walls, self._walls)
-        ):
-            self._obstacles = ObstacleSet.from_segments(walls)
-        self._walls = walls
-        return self._obstacles
 
 
 class OrcaBatchPolicy:
@@ -141,15 +131,14 @@ class OrcaBatchPolicy:
     def __init__(self, params: OrcaParams | None = None) -> None:
         self.params = params if params is not None else OrcaParams()
         self._singles: dict[str, OrcaPolicy] = {}
-        self._walls: np.ndarray | None = None
-        self._obstacles = ObstacleSet.from_segments(np.zeros((0, 2, 2)))
+        self._walls = WallCache()
 
     def reset(self, seeds: Mapping[str, int | None]) -> None:
         """One seeded perturbation generator per agent (used only when perturbation is on)."""
         self._singles = {agent: OrcaPolicy(self.params) for agent in seeds}
         for agent, seed in seeds.items():
             self._singles[agent].reset(seed)
-        self._walls = None
+        self._walls.clear()
 
     def act_batch(self, batch: ObservationBatch) -> np.ndarray:
         """Normalized actions ``(n, 2)``, row ``i`` for ``batch.agents[i]``."""
@@ -170,7 +159,7 @@ class OrcaBatchPolicy:
         )
         neighbors = batch.neighbors.copy()
         neighbors[:, :, :2] += batch.positions_world[:, None, :]
-        obstacles = self._obstacle_set(batch.walls)
+        obstacles = self._walls.get(batch.walls)
         velocities = compute_new_velocities(
             states,
             neighbors,
@@ -192,9 +181,3 @@ class OrcaBatchPolicy:
             batch.dt_s,
             batch.drive,
         )
-
-    def _obstacle_set(self, walls: np.ndarray) -> ObstacleSet:
-        if self._walls is None or not (walls is self._walls or np.array_equal(walls, self._walls)):
-            self._obstacles = ObstacleSet.from_segments(walls)
-        self._walls = walls
-        return self._obstacles
