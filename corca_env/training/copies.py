@@ -10,8 +10,10 @@ workers start without importing torch.
 observation); afterwards its slot returns zeros as observation, reward 0 and ``done=False`` until
 the copy resets, and at that reset it reports ``done=True`` with a zero terminal observation,
 ``TimeLimit.truncated=False`` and ``info["filler"] = True``, so that no value is bootstrapped
-from the filler into the next episode. The filler transitions carry zero reward and advantage,
-so they barely move the policy; keeping the slot alive keeps ``num_envs`` fixed, as SB3 needs.
+from the filler into the next episode. The filler transitions carry zero reward, but not zero
+advantage: GAE gives them ``(gamma - 1) * V(0)`` each, so they still nudge the value of the zero
+observation (and a little the policy). Keeping the slot alive keeps ``num_envs`` fixed, as SB3
+needs; masking fillers out would need a custom rollout buffer.
 """
 
 from __future__ import annotations
