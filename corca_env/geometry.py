@@ -2,19 +2,35 @@
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
 
 def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
     """Distances between each point ``(P, 2)`` and each segment ``(S, 2, 2)``, shape ``(P, S)``."""
-    a = segments[None, :, 0, :]
-    ab = segments[None, :, 1, :] - a
-    ap = points[:, None, :] - a
-    length_sq = np.maximum(np.einsum("psk,psk->ps", ab, ab), 1e-300)
-    t = np.clip(np.einsum("psk,psk->ps", ap, ab) / length_sq, 0.0, 1.0)
-    closest = a + t[..., None] * ab
-    return np.asarray(np.linalg.norm(points[:, None, :] - closest, axis=-1))
+    return np.asarray(
+        _point_segment_distance(
+            np.ascontiguousarray(points, dtype=np.float64),
+            np.ascontiguousarray(segments, dtype=np.float64),
+        )
+    )
+
+
+@numba.njit(cache=True)
+def _point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """Compiled body of :func:`point_segment_distance`."""
+    out = np.empty((points.shape[0], segments.shape[0]))
+    for s in range(segments.shape[0]):
+        ax, ay = segments[s, 0, 0], segments[s, 0, 1]
+        ex, ey = segments[s, 1, 0] - ax, segments[s, 1, 1] - ay
+        length_sq = max(ex * ex + ey * ey, 1e-300)
+        for p in range(points.shape[0]):
+            wx, wy = points[p, 0] - ax, points[p, 1] - ay
+            t = min(max((wx * ex + wy * ey) / length_sq, 0.0), 1.0)
+            out[p, s] = math.hypot(wx - t * ex, wy - t * ey)
+    return out
 
 
 @numba.njit(cache=True)

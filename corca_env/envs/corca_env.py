@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple, NoReturn
 
 import numpy as np
 from gymnasium import spaces
@@ -23,6 +23,20 @@ from corca_env.sensors.neighbors import PerceivedNeighbors, RangePerception
 from corca_env.sensors.sonar import SonarRing
 
 REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt")
+
+
+class _Advance(NamedTuple):
+    """What one control step produced, per robot (``(N,)`` arrays) unless noted."""
+
+    live: list[str]
+    progress: np.ndarray
+    arrived: np.ndarray
+    contacts: np.ndarray
+    at_goal: np.ndarray
+    terminated: np.ndarray
+    truncated: bool
+    halted: np.ndarray
+    in_deadlock: np.ndarray
 
 
 class CorcaParallelEnv(ParallelEnv):
@@ -201,7 +215,69 @@ class CorcaParallelEnv(ParallelEnv):
         """Apply every live agent's action for one control step (see the class docstring)."""
         if not self.agents:
             raise RuntimeError("step() called with no live agents: call reset() first")
-        commands = self._validate_actions(actions)
+        step = self._advance(self._validate_actions(actions))
+        n = self.num_robots
+        terms = np.column_stack(
+            (
+                step.progress,
+                step.arrived.astype(float),
+                step.contacts.astype(float),
+                np.ones(n),
+                step.halted.astype(float),
+            )
+        )
+        weighted = terms * self._reward_weights
+        rewards_vec = weighted.sum(axis=1).tolist()
+        observations = self._observations(step.live)
+        rewards, terminations, truncations, infos = {}, {}, {}, {}
+        terminated = step.terminated.tolist()
+        halted, in_deadlock = step.halted.tolist(), step.in_deadlock.tolist()
+        collided, parked = (step.contacts > 0).tolist(), step.at_goal.tolist()
+        reached, term_rows = self._goals_reached.tolist(), weighted.tolist()
+        for agent in step.live:
+            i = self._agent_index[agent]
+            rewards[agent] = rewards_vec[i]
+            terminations[agent] = terminated[i]
+            truncations[agent] = step.truncated and not terminated[i]
+            infos[agent] = {
+                "reward_terms": dict(zip(REWARD_TERMS, term_rows[i], strict=True)),
+                "halted": halted[i],
+                "in_deadlock": in_deadlock[i],
+                "collided": collided[i],
+                "at_goal": parked[i],
+                "goals_reached": reached[i],
+            }
+        if not self.agents:
+            summary = self.episode_summary()
+            for agent in step.live:
+                infos[agent]["episode"] = summary
+        return observations, rewards, terminations, truncations, infos
+
+    def step_array(self, actions: np.ndarray) -> StepRecord:
+        """:meth:`step` without the per-agent dicts, for evaluation loops: the same dynamics.
+
+        Args:
+            actions: ``(len(agents), 2)``, row ``i`` for ``agents[i]``.
+
+        Returns:
+            The step's :class:`StepRecord` (also :attr:`last_record`).
+
+        Raises:
+            ValueError: On a wrong shape or a non-finite action (naming the agent).
+        """
+        if not self.agents:
+            raise RuntimeError("step_array() called with no live agents: call reset() first")
+        values = np.asarray(actions, dtype=np.float64)
+        if values.shape != (len(self.agents), 2) or not np.isfinite(values).all():
+            self._explain_bad_values(dict(zip(self.agents, values, strict=False)), values.shape)
+        commands = np.zeros((self.num_robots, 2))
+        commands[self._live_rows()] = values
+        self._advance(commands)
+        assert self.last_record is not None
+        return self.last_record
+
+    def _advance(self, commands: np.ndarray) -> _Advance:
+        """One control step from ``(N, 2)`` commands: physics, arrivals, metrics, sensing."""
         commands[self._parked | ~self._active] = 0.0
         events = self._world.step(commands)
         n = self.num_robots
@@ -220,8 +296,10 @@ class CorcaParallelEnv(ParallelEnv):
         distances = self._goal_distances()
         progress = np.where(self._parked | ~self._active, 0.0, previous - distances)
         arrived = (distances <= self.config.goal_tolerance_m) & self._active & ~self._parked
-        self._handle_arrivals(arrived)
-        self._distances = self._goal_distances()
+        if arrived.any():
+            self._handle_arrivals(arrived)
+            distances = self._goal_distances()
+        self._distances = distances
         at_goal = self._parked.copy()
         self.last_record = StepRecord(
             time_s=time_s,
@@ -237,51 +315,26 @@ class CorcaParallelEnv(ParallelEnv):
             new_wall_contacts=wall_contacts,
         )
         flags = self._metrics.update(self.last_record)
-        terms = np.column_stack(
-            (
-                progress,
-                arrived.astype(float),
-                contacts.astype(float),
-                np.ones(n),
-                flags.halted.astype(float),
-            )
-        )
-        weighted = terms * self._reward_weights
-        rewards_vec = weighted.sum(axis=1).tolist()
         live = list(self.agents)
-        terminated = self._terminated(arrived).tolist()
+        terminated = self._terminated(arrived)
         truncated = self._step_count >= self._max_steps
         self._sense()
-        observations = self._observations(live)
-        rewards, terminations, truncations, infos = {}, {}, {}, {}
-        halted, in_deadlock = flags.halted.tolist(), flags.in_deadlock.tolist()
-        collided, parked = (contacts > 0).tolist(), at_goal.tolist()
-        reached, term_rows = self._goals_reached.tolist(), weighted.tolist()
-        for agent in live:
-            i = self._agent_index[agent]
-            rewards[agent] = rewards_vec[i]
-            terminations[agent] = terminated[i]
-            truncations[agent] = truncated and not terminated[i]
-            infos[agent] = {
-                "reward_terms": dict(zip(REWARD_TERMS, term_rows[i], strict=True)),
-                "halted": halted[i],
-                "in_deadlock": in_deadlock[i],
-                "collided": collided[i],
-                "at_goal": parked[i],
-                "goals_reached": reached[i],
-            }
-        self.agents = [a for a in live if not (terminations[a] or truncations[a])]
-        self._live = set(self.agents)
-        for agent in live:
-            if agent not in self.agents and self.config.finish_mode == "remove":
-                self._deactivate(self._agent_index[agent])
-        if not self.agents:
-            summary = self.episode_summary()
-            for agent in live:
-                infos[agent]["episode"] = summary
+        if truncated or terminated.any():
+            self.agents = [a for a in live if not (truncated or terminated[self._agent_index[a]])]
+            self._live = set(self.agents)
+            if self.config.finish_mode == "remove":
+                for agent in live:
+                    if agent not in self._live:
+                        self._deactivate(self._agent_index[agent])
         if self.render_mode == "human":
             self.render()
-        return observations, rewards, terminations, truncations, infos
+        return _Advance(
+            live, progress, arrived, contacts, at_goal, terminated, truncated,
+            flags.halted, flags.in_deadlock,
+        )  # fmt: skip
+
+    def _live_rows(self) -> list[int]:
+        return [self._agent_index[a] for a in self.agents]
 
     def _validate_actions(self, actions: dict[str, Any]) -> np.ndarray:
         """Stack the live agents' actions into ``(N, 2)``; raise ``ValueError`` naming the agent."""
@@ -301,7 +354,7 @@ class CorcaParallelEnv(ParallelEnv):
         commands[[self._agent_index[a] for a in actions]] = values
         return commands
 
-    def _explain_bad_keys(self, actions: dict[str, Any]) -> None:
+    def _explain_bad_keys(self, actions: dict[str, Any]) -> NoReturn:
         for agent in actions:
             if agent not in self._live:
                 state = "unknown" if agent not in self._agent_index else "not live"
@@ -311,7 +364,14 @@ class CorcaParallelEnv(ParallelEnv):
         missing = sorted(self._live.difference(actions))
         raise ValueError(f"no action for live agents {missing}")
 
-    def _explain_bad_values(self, actions: dict[str, Any]) -> None:
+    def _explain_bad_values(
+        self, actions: dict[str, Any], shape: tuple[int, ...] | None = None
+    ) -> NoReturn:
+        if shape is not None and shape[:1] != (len(self.agents),):
+            raise ValueError(
+                f"actions have shape {shape}: expected ({len(self.agents)}, 2), one row per live "
+                f"agent {self.agents}"
+            )
         for agent, action in actions.items():
             value = np.asarray(action, dtype=float)
             if value.shape != (2,):
@@ -320,6 +380,7 @@ class CorcaParallelEnv(ParallelEnv):
                 )
             if not np.all(np.isfinite(value)):
                 raise ValueError(f"action of {agent} is not finite: {value.tolist()}")
+        raise ValueError(f"actions must be finite pairs, one per live agent {self.agents}")
 
     def _handle_arrivals(self, arrived: np.ndarray) -> None:
         """Park arrived robots, or give them their next goal when roaming."""

@@ -69,7 +69,7 @@ def run_episode(task: EpisodeTask) -> dict[str, Any]:
     with closing(env), _log_writer(task, env) as writer:
         while env.agents:
             batch = env.observation_batch()
-            env.step(dict(zip(batch.agents, team.act_batch(batch), strict=True)))
+            env.step_array(team.act_batch(batch))
             steps += 1
             if writer is not None:
                 writer.write(env.last_record)

@@ -71,11 +71,31 @@ def actions_to_setpoints(actions: np.ndarray, drive: str, limits: DriveLimits) -
     ``(vx, vy)`` = ``a * max_speed`` with the norm capped at ``max_speed``. Actions are clipped to
     the box first.
     """
-    a = np.clip(actions, -1.0, 1.0)
-    if drive == "diff":
-        return np.stack((a[:, 0] * limits.max_speed_mps, a[:, 1] * limits.max_turn_rate_radps), 1)
-    norm = np.maximum(np.linalg.norm(a, axis=1), 1.0)
-    return a / norm[:, None] * limits.max_speed_mps[:, None]
+    return np.asarray(
+        _setpoints(
+            np.ascontiguousarray(actions, dtype=np.float64),
+            drive == "diff",
+            limits.max_speed_mps,
+            limits.max_turn_rate_radps,
+        )
+    )
+
+
+@numba.njit(cache=True)
+def _setpoints(
+    actions: np.ndarray, diff: bool, max_speeds: np.ndarray, max_turn_rates: np.ndarray
+) -> np.ndarray:
+    """Compiled body of :func:`actions_to_setpoints`."""
+    out = np.empty((actions.shape[0], 2))
+    for i in range(actions.shape[0]):
+        a0 = min(max(actions[i, 0], -1.0), 1.0)
+        a1 = min(max(actions[i, 1], -1.0), 1.0)
+        if diff:
+            out[i, 0], out[i, 1] = a0 * max_speeds[i], a1 * max_turn_rates[i]
+        else:
+            norm = max(math.sqrt(a0 * a0 + a1 * a1), 1.0)
+            out[i, 0], out[i, 1] = a0 / norm * max_speeds[i], a1 / norm * max_speeds[i]
+    return out
 
 
 @numba.njit(cache=True)

@@ -135,11 +135,14 @@ class World:
         rows = np.frombuffer(self._state_buffer.float_buf(), dtype=np.float64).reshape(-1, 6)
         self._rows_in_space = len(rows)
         self._states = rows[: self.num_robots].copy()
+        self._poses: np.ndarray | None = None
 
     @property
     def poses(self) -> np.ndarray:
-        """Robot poses ``(N, 3)`` rows ``(x, y, heading)``."""
-        return self._states[:, [1, 2, 0]]
+        """Robot poses ``(N, 3)`` rows ``(x, y, heading)`` (a fresh copy)."""
+        if self._poses is None:
+            self._poses = self._states[:, [1, 2, 0]]
+        return self._poses.copy()
 
     @property
     def velocities(self) -> np.ndarray:

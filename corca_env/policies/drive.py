@@ -14,6 +14,7 @@ import math
 from typing import TypeVar
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
 
 from corca_env.data_types import RobotObservation
@@ -102,20 +103,50 @@ def velocities_to_actions(
     Raises:
         ValueError: On an unknown drive.
     """
-    ux, uy = velocities_world[:, 0], velocities_world[:, 1]
-    if drive == "omni":
-        c, s = np.cos(headings_rad), np.sin(headings_rad)
-        body = np.stack((c * ux + s * uy, -s * ux + c * uy), axis=1) / max_speeds_mps[:, None]
-        norm = np.maximum(np.hypot(body[:, 0], body[:, 1]), 1.0)
-        return np.asarray(body / norm[:, None])
-    if drive != "diff":
+    if drive not in ("omni", "diff"):
         raise ValueError(f"drive={drive!r}: expected 'diff' or 'omni'")
-    speed = np.hypot(ux, uy)
-    err = (np.arctan2(uy, ux) - headings_rad + np.pi) % (2.0 * np.pi) - np.pi
-    turn = np.clip(err / (heading_steps * dt_s), -max_turn_rates_radps, max_turn_rates_radps)
-    forward = np.where(np.abs(err) > turn_in_place_rad, 0.0, np.maximum(0.0, speed * np.cos(err)))
-    actions = np.stack(
-        (np.minimum(forward, max_speeds_mps) / max_speeds_mps, turn / max_turn_rates_radps), axis=1
+    return np.asarray(
+        _track(
+            np.ascontiguousarray(velocities_world, dtype=np.float64),
+            np.ascontiguousarray(headings_rad, dtype=np.float64),
+            np.ascontiguousarray(max_speeds_mps, dtype=np.float64),
+            np.ascontiguousarray(max_turn_rates_radps, dtype=np.float64),
+            float(dt_s),
+            drive == "omni",
+            float(turn_in_place_rad),
+            float(heading_steps),
+        )
     )
-    actions[speed == 0.0] = 0.0
-    return np.asarray(actions)
+
+
+@njit(cache=True)
+def _track(
+    velocities: np.ndarray,
+    headings: np.ndarray,
+    max_speeds: np.ndarray,
+    max_turn_rates: np.ndarray,
+    dt_s: float,
+    omni: bool,
+    turn_in_place_rad: float,
+    heading_steps: float,
+) -> np.ndarray:
+    """Compiled body of :func:`velocities_to_actions`."""
+    actions = np.zeros((velocities.shape[0], 2))
+    for i in range(velocities.shape[0]):
+        ux, uy = velocities[i, 0], velocities[i, 1]
+        if omni:
+            c, s = math.cos(headings[i]), math.sin(headings[i])
+            bx, by = (c * ux + s * uy) / max_speeds[i], (-s * ux + c * uy) / max_speeds[i]
+            norm = max(math.hypot(bx, by), 1.0)
+            actions[i, 0], actions[i, 1] = bx / norm, by / norm
+            continue
+        speed = math.hypot(ux, uy)
+        if speed == 0.0:
+            continue
+        err = (math.atan2(uy, ux) - headings[i] + math.pi) % (2.0 * math.pi) - math.pi
+        limit = max_turn_rates[i]
+        turn = min(max(err / (heading_steps * dt_s), -limit), limit)
+        forward = 0.0 if abs(err) > turn_in_place_rad else max(0.0, speed * math.cos(err))
+        actions[i, 0] = min(forward, max_speeds[i]) / max_speeds[i]
+        actions[i, 1] = turn / limit
+    return actions

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike
 
 from corca_env.data_types import RobotObservation
@@ -33,12 +36,31 @@ def preferred_velocities(
     positions: np.ndarray, goals: np.ndarray, max_speeds: np.ndarray, slowdown_dist_m: float
 ) -> np.ndarray:
     """:func:`preferred_velocity` for every row, ``(n, 2)`` (rows are independent)."""
-    delta = goals - positions
-    dist = np.hypot(delta[:, 0], delta[:, 1])
-    slow = dist < slowdown_dist_m
-    speed = np.where(slow, max_speeds * dist / max(slowdown_dist_m, 1e-300), max_speeds)
-    scale = np.divide(speed, dist, out=np.zeros_like(dist), where=dist > 0.0)
-    return np.asarray(delta * scale[:, None])
+    return np.asarray(
+        _preferred(
+            np.ascontiguousarray(positions, dtype=np.float64),
+            np.ascontiguousarray(goals, dtype=np.float64),
+            np.ascontiguousarray(max_speeds, dtype=np.float64),
+            float(slowdown_dist_m),
+        )
+    )
+
+
+@njit(cache=True)
+def _preferred(
+    positions: np.ndarray, goals: np.ndarray, max_speeds: np.ndarray, slowdown_dist_m: float
+) -> np.ndarray:
+    """Compiled body of :func:`preferred_velocities`."""
+    out = np.zeros((positions.shape[0], 2))
+    for i in range(positions.shape[0]):
+        dx, dy = goals[i, 0] - positions[i, 0], goals[i, 1] - positions[i, 1]
+        dist = math.hypot(dx, dy)
+        if dist > 0.0:
+            speed = max_speeds[i]
+            if dist < slowdown_dist_m:
+                speed = max_speeds[i] * dist / max(slowdown_dist_m, 1e-300)
+            out[i, 0], out[i, 1] = dx * (speed / dist), dy * (speed / dist)
+    return out
 
 
 class GoalSeekPolicy:

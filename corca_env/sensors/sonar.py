@@ -53,11 +53,12 @@ class SonarRing:
         angles = np.radians(HEADINGS_DEG)[:, None] + offsets[None, :]
         self._ray_angles = angles.reshape(-1)  # (16 * k,)
         self._ray_mounts = np.repeat(MOUNTS_BODY_M, len(offsets), axis=0)  # (16 * k, 2)
+        self._reach_m = float(np.hypot(*MOUNTS_BODY_M.T).max()) + config.range_max_m
 
     @property
     def reach_m(self) -> float:
         """Largest distance from a robot's centre at which its rays can end."""
-        return float(np.hypot(*MOUNTS_BODY_M.T).max()) + self.config.range_max_m
+        return self._reach_m
 
     def scan(
         self,

@@ -91,3 +91,20 @@ def test_removed_robots_leave_the_world() -> None:
                 for r in removed:
                     assert not np.any(np.all(np.isclose(rel, env._poses[r, :2]), axis=1)), agent
     assert gone == set(env.possible_agents)
+
+
+def test_step_array_is_step_without_the_dicts() -> None:
+    envs = [corca_env.parallel_env("antipodal_jittered", finish_mode="remove") for _ in range(2)]
+    for env in envs:
+        env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    while envs[0].agents:
+        actions = rng.uniform(-1, 1, (len(envs[0].agents), 2))
+        observations, *_ = envs[0].step(dict(zip(envs[0].agents, actions, strict=True)))
+        record = envs[1].step_array(actions)
+        assert envs[1].agents == envs[0].agents
+        np.testing.assert_array_equal(record.positions_world, envs[0].last_record.positions_world)
+        batch = envs[1].observation_batch()
+        for k, agent in enumerate(batch.agents):
+            np.testing.assert_array_equal(batch.flat[k], observations[agent])
+    assert envs[0].episode_summary() == envs[1].episode_summary()

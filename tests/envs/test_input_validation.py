@@ -98,3 +98,14 @@ def test_goal_inside_a_wall_is_rejected() -> None:
     )
     with pytest.raises(ConfigError, match=r"goal of robot_0 \[2.9, 0.0\] is inside a wall"):
         spec.validate(0.438)
+
+
+def test_step_array_checks_shape_and_values(env: corca_env.CorcaParallelEnv) -> None:
+    with pytest.raises(ValueError, match=r"shape \(7, 2\): expected \(8, 2\)"):
+        env.step_array(np.zeros((7, 2)))
+    actions = np.zeros((8, 2))
+    actions[4, 1] = np.inf
+    with pytest.raises(ValueError, match="robot_4 is not finite"):
+        env.step_array(actions)
+    with pytest.raises(ValueError, match=r"robot_0 has shape \(3,\)"):
+        env.step_array(np.zeros((8, 3)))
