@@ -66,7 +66,13 @@ def _orca_team(**params: Any) -> Team:
     return OrcaBatchPolicy(OrcaParams.from_dict(params))
 
 
-_BATCHED: dict[str, Callable[..., Team]] = {"orca": _orca_team}
+def _corca_team(**params: Any) -> Team:
+    from corca_env.policies.corca import CorcaBatchPolicy, CorcaParams
+
+    return CorcaBatchPolicy(CorcaParams.from_dict(params))
+
+
+_BATCHED: dict[str, Callable[..., Team]] = {"orca": _orca_team, "corca": _corca_team}
 """Policies with a compiled batched form (identical results to their per-robot form)."""
 
 

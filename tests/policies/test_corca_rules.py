@@ -14,6 +14,7 @@ from corca_env.policies.registry import make_policy
 
 Obs = Callable[..., RobotObservation]
 TH = RuleThresholds()
+C = r.constants(TH)
 
 
 def pair(make: Obs, me: tuple, other: tuple, **extra: object) -> RobotObservation:
@@ -29,10 +30,9 @@ def shares_of(obs: RobotObservation, params: CorcaParams | None = None) -> np.nd
     rows = obs.neighbors
     direction = r.unit(obs.goal_world - obs.position_world)
     combined = obs.radius_m + p.orca.safety_margin_m + rows[:, 4]
-    rel = r.relations(
-        rows[:, :2], rows[:, 2:4], obs.velocity_world, direction, combined, 2.0, p.thresholds
-    )
-    return r.responsibilities(rel, np.zeros(len(rows), dtype=bool), p.rules, p.thresholds)
+    c = r.constants(p.thresholds)
+    rel = r.relations(rows[:, :2], rows[:, 2:4], obs.velocity_world, direction, combined, 2.0, c)
+    return r.responsibilities(rel, np.zeros(len(rows), dtype=bool), r.flags(p.rules), c)
 
 
 def test_conflict_test_is_point_symmetric() -> None:
@@ -97,10 +97,10 @@ def test_overtaker_changes_lane_to_the_right_and_overtaken_keeps_left(
     rows = slow_obs.neighbors
     direction = np.array([1.0, 0.0])
     rel = r.relations(
-        rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, np.array([0.854]), 2.0, TH
+        rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, np.array([0.854]), 2.0, C
     )
-    behind = r.overtakers(rel, rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, TH)
-    shares = r.responsibilities(rel, behind, CorcaParams().rules, TH)
+    behind = r.overtakers(rel, rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, C)
+    shares = r.responsibilities(rel, behind, r.flags(CorcaParams().rules), C)
     assert behind.tolist() == [True] and shares.tolist() == [TH.yield_share]
     off = CorcaParams.from_dict({"rules": {"overtaking": False}})
     v_off = CorcaPolicy(off).desired_velocity(pair(make_observation, fast, slow[:2]))

@@ -6,13 +6,26 @@ from corca_env.policies.registry import make_policy
 from corca_env.policies.team import PerRobotTeam, make_team
 
 
-@pytest.mark.parametrize("drive", ["diff", "omni"])
-def test_batched_orca_equals_one_instance_per_robot(drive: str) -> None:
+@pytest.mark.parametrize(
+    ("policy", "scenario", "drive", "finish_mode"),
+    [
+        ("orca", "crossing", "diff", "park"),
+        ("orca", "crossing", "omni", "park"),
+        ("corca", "crossing", "diff", "park"),
+        ("corca", "doorway", "omni", "park"),
+        ("corca", "antipodal_jittered", "diff", "remove"),
+    ],
+)
+def test_batched_team_equals_one_instance_per_robot(
+    policy: str, scenario: str, drive: str, finish_mode: str
+) -> None:
     envs = [
-        corca_env.parallel_env("crossing", robot={"drive": drive}, duration_s=15.0)
+        corca_env.parallel_env(
+            scenario, robot={"drive": drive}, duration_s=25.0, finish_mode=finish_mode
+        )
         for _ in range(2)
     ]
-    teams = [make_team("orca"), PerRobotTeam(lambda: make_policy("orca"))]
+    teams = [make_team(policy), PerRobotTeam(lambda: make_policy(policy))]
     for env, team in zip(envs, teams, strict=True):
         env.reset(seed=3)
         team.reset(dict.fromkeys(env.agents))
@@ -25,10 +38,11 @@ def test_batched_orca_equals_one_instance_per_robot(drive: str) -> None:
             env.step(dict(zip(env.agents, action, strict=True)))
 
 
-def test_a_row_depends_only_on_that_robots_observation() -> None:
+@pytest.mark.parametrize("policy", ["orca", "corca"])
+def test_a_row_depends_only_on_that_robots_observation(policy: str) -> None:
     env = corca_env.parallel_env("crossing")
     env.reset(seed=0)
-    team = make_team("orca")
+    team = make_team(policy)
     team.reset(dict.fromkeys(env.agents))
     batch = env.observation_batch()
     reference = team.act_batch(batch)
@@ -44,7 +58,17 @@ def test_a_row_depends_only_on_that_robots_observation() -> None:
             "goals_world": np.vstack((batch.goals_world[:1], batch.goals_world[1:] * 0.0)),
         }
     )
+    team.reset(dict.fromkeys(env.agents))  # the same rule state as for the reference
     np.testing.assert_array_equal(team.act_batch(scrambled)[0], reference[0])
+
+
+def test_batched_corca_refuses_agents_it_was_not_reset_with() -> None:
+    env = corca_env.parallel_env("crossing")
+    env.reset(seed=0)
+    team = make_team("corca")
+    team.reset(dict.fromkeys(env.agents[:3]))
+    with pytest.raises(ValueError, match=r"agents \['robot_3'.*not given to reset"):
+        team.act_batch(env.observation_batch())
 
 
 def test_unknown_policy_fails_early() -> None:

@@ -1,4 +1,4 @@
-"""The C-ORCA traffic rules as pure functions of one robot's own view of its neighbours.
+"""The C-ORCA traffic rules as compiled functions of one robot's own view of its neighbours.
 
 Everything here is computed by robot ``i`` from its :class:`~corca_env.data_types.RobotObservation`
 alone. For neighbour ``j``: ``rel_pos = p_j - p_i``, ``rel_vel = v_i - v_j`` and the *direction of
@@ -20,46 +20,120 @@ Definitions (thresholds in :class:`~corca_env.policies.corca.params.RuleThreshol
   speed along ``e``, closer than ``overtake_range_m`` and laterally within the combined radius
   plus ``overtake_clearance_m``. **overtaker**: behind, same direction, ``slower_mps`` faster
   along ``e`` than oneself, closer than ``overtake_range_m``.
+
+The functions take the thresholds as :class:`RuleConstants` (angles as radians and cosines),
+made once by :func:`constants`, so that the per-step team kernel and the tests call the very same
+compiled code.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
-import numba
 import numpy as np
+from numba import njit
 
 from corca_env.policies.corca.params import RuleSwitches, RuleThresholds
 
 RECIPROCAL_SHARE = 0.5
 """ORCA's reciprocal share of the avoidance (RVO2), the floor of every C-ORCA share."""
 
+CONFLICT, STANDING, SAME_DIRECTION, HEAD_ON, BEHIND, ON_RIGHT = range(6)
+"""Columns of the ``(k, 6)`` boolean table :func:`relations` returns, one row per neighbour."""
 
+
+class RuleConstants(NamedTuple):
+    """:class:`RuleThresholds` in the form the compiled rules use (see :func:`constants`)."""
+
+    yield_share: float
+    cos_same_direction: float
+    cos_head_on: float
+    right_min_rad: float
+    right_max_rad: float
+    moving_mps: float
+    slower_mps: float
+    behind_min_rad: float
+    overtake_range_m: float
+    overtake_clearance_m: float
+    overtake_angle_rad: float
+    lane_offset_m: float
+    lane_lookahead_m: float
+    lane_range_m: float
+    left_turn_rad: float
+    block_speed_mps: float
+    block_range_m: float
+    block_time_s: float
+    yield_time_s: float
+    yield_speed_mps: float
+    compass_deadband_m: float
+
+
+class RuleFlags(NamedTuple):
+    """:class:`RuleSwitches` as a tuple the compiled kernels accept."""
+
+    right_priority: bool
+    keep_left: bool
+    overtaking: bool
+    left_turn: bool
+    deadlock_recovery: bool
+
+
+def constants(th: RuleThresholds) -> RuleConstants:
+    """The compiled rules' form of ``th``: degrees become radians or cosines."""
+    return RuleConstants(
+        yield_share=th.yield_share,
+        cos_same_direction=math.cos(math.radians(th.same_direction_deg)),
+        cos_head_on=math.cos(math.radians(th.head_on_deg)),
+        right_min_rad=math.radians(th.right_min_deg),
+        right_max_rad=math.radians(th.right_max_deg),
+        moving_mps=th.moving_mps,
+        slower_mps=th.slower_mps,
+        behind_min_rad=math.pi - math.radians(th.behind_deg),
+        overtake_range_m=th.overtake_range_m,
+        overtake_clearance_m=th.overtake_clearance_m,
+        overtake_angle_rad=math.radians(th.overtake_angle_deg),
+        lane_offset_m=th.lane_offset_m,
+        lane_lookahead_m=th.lane_lookahead_m,
+        lane_range_m=th.lane_range_m,
+        left_turn_rad=math.radians(th.left_turn_deg),
+        block_speed_mps=th.block_speed_mps,
+        block_range_m=th.block_range_m,
+        block_time_s=th.block_time_s,
+        yield_time_s=th.yield_time_s,
+        yield_speed_mps=th.yield_speed_mps,
+        compass_deadband_m=th.compass_deadband_m,
+    )
+
+
+def flags(switches: RuleSwitches) -> RuleFlags:
+    """The compiled kernels' form of ``switches``."""
+    return RuleFlags(
+        right_priority=switches.right_priority,
+        keep_left=switches.keep_left,
+        overtaking=switches.overtaking,
+        left_turn=switches.left_turn,
+        deadlock_recovery=switches.deadlock_recovery,
+    )
+
+
+@njit(cache=True)
 def unit(vector: np.ndarray) -> np.ndarray:
     """``vector`` scaled to length 1 (a zero vector stays zero)."""
-    norm = math.hypot(float(vector[0]), float(vector[1]))
-    return np.zeros(2) if norm == 0.0 else np.asarray(vector, dtype=np.float64) / norm
+    norm = math.hypot(vector[0], vector[1])
+    if norm == 0.0:
+        return np.zeros(2)
+    return np.array([vector[0] / norm, vector[1] / norm])
 
 
-def left_normal(direction: np.ndarray) -> np.ndarray:
-    """``direction`` turned 90 degrees counter-clockwise (towards its left)."""
-    return np.array([-direction[1], direction[0]], dtype=np.float64)
-
-
+@njit(cache=True)
 def rotate(vector: np.ndarray, angle_rad: float) -> np.ndarray:
     """``vector`` rotated counter-clockwise by ``angle_rad`` (negative turns right)."""
     c, s = math.cos(angle_rad), math.sin(angle_rad)
     return np.array([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
 
 
-def bearings(rel_pos: np.ndarray, direction: np.ndarray) -> np.ndarray:
-    """Angle of each ``rel_pos`` row from ``direction``, CCW positive, in ``(-pi, pi]``."""
-    forward = rel_pos @ direction
-    left = rel_pos @ left_normal(direction)
-    return np.arctan2(left, forward)
-
-
+@njit(cache=True)
 def in_velocity_obstacle(
     rel_pos: np.ndarray, rel_vel: np.ndarray, combined_radius: np.ndarray, time_horizon: float
 ) -> np.ndarray:
@@ -75,19 +149,6 @@ def in_velocity_obstacle(
         combined_radius: Shape ``(k,)``, sum of the two ORCA radii.
         time_horizon: Horizon of the velocity obstacle, seconds.
     """
-    return _in_velocity_obstacle(
-        np.ascontiguousarray(rel_pos, dtype=np.float64),
-        np.ascontiguousarray(rel_vel, dtype=np.float64),
-        np.ascontiguousarray(combined_radius, dtype=np.float64),
-        float(time_horizon),
-    )
-
-
-@numba.njit(cache=True)
-def _in_velocity_obstacle(
-    rel_pos: np.ndarray, rel_vel: np.ndarray, combined_radius: np.ndarray, time_horizon: float
-) -> np.ndarray:
-    """Compiled body of :func:`in_velocity_obstacle`."""
     out = np.empty(rel_pos.shape[0], dtype=np.bool_)
     for k in range(rel_pos.shape[0]):
         px, py, vx, vy = rel_pos[k, 0], rel_pos[k, 1], rel_vel[k, 0], rel_vel[k, 1]
@@ -98,27 +159,7 @@ def _in_velocity_obstacle(
     return out
 
 
-@dataclass(frozen=True)
-class PairRelations:
-    """How each perceived neighbour relates to this robot (boolean arrays of shape ``(k,)``).
-
-    Attributes:
-        conflict: In the pair's velocity obstacle (see the module docstring).
-        standing: Slower than ``moving_mps``.
-        same_direction: Moving roughly along the own direction of travel.
-        head_on: Moving roughly against it.
-        behind: Bearing within ``behind_deg`` of straight behind.
-        on_right: A crossing robot on the right.
-    """
-
-    conflict: np.ndarray
-    standing: np.ndarray
-    same_direction: np.ndarray
-    head_on: np.ndarray
-    behind: np.ndarray
-    on_right: np.ndarray
-
-
+@njit(cache=True)
 def relations(
     rel_pos: np.ndarray,
     neighbor_vel: np.ndarray,
@@ -126,39 +167,46 @@ def relations(
     direction: np.ndarray,
     combined_radius: np.ndarray,
     time_horizon: float,
-    th: RuleThresholds,
-) -> PairRelations:
-    """Classify every neighbour from this robot's view (definitions in the module docstring)."""
-    speed = np.hypot(neighbor_vel[:, 0], neighbor_vel[:, 1])
-    standing = speed < th.moving_mps
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos_dir = np.where(standing, 0.0, (neighbor_vel @ direction) / speed)
-    same = ~standing & (cos_dir >= math.cos(math.radians(th.same_direction_deg)))
-    head_on = ~standing & (cos_dir <= -math.cos(math.radians(th.head_on_deg)))
-    bearing = bearings(rel_pos, direction)
-    right = (bearing >= -math.radians(th.right_max_deg)) & (
-        bearing <= -math.radians(th.right_min_deg)
-    )
-    return PairRelations(
-        conflict=in_velocity_obstacle(
-            rel_pos, own_vel - neighbor_vel, combined_radius, time_horizon
-        ),
-        standing=standing,
-        same_direction=same,
-        head_on=head_on,
-        behind=np.abs(bearing) >= math.pi - math.radians(th.behind_deg),
-        on_right=right & ~same & ~head_on,
-    )
+    c: RuleConstants,
+) -> np.ndarray:
+    """Classify every neighbour from this robot's view (definitions in the module docstring).
+
+    Returns:
+        ``(k, 6)`` booleans, columns :data:`CONFLICT` ... :data:`ON_RIGHT`.
+    """
+    k = rel_pos.shape[0]
+    table = np.zeros((k, 6), dtype=np.bool_)
+    rel_vel = np.empty((k, 2))
+    ex, ey = direction[0], direction[1]
+    for j in range(k):
+        vx, vy = neighbor_vel[j, 0], neighbor_vel[j, 1]
+        rel_vel[j, 0], rel_vel[j, 1] = own_vel[0] - vx, own_vel[1] - vy
+        speed = math.hypot(vx, vy)
+        standing = speed < c.moving_mps
+        cos_dir = 0.0 if standing else (vx * ex + vy * ey) / speed
+        same = not standing and cos_dir >= c.cos_same_direction
+        head_on = not standing and cos_dir <= -c.cos_head_on
+        px, py = rel_pos[j, 0], rel_pos[j, 1]
+        bearing = math.atan2(-px * ey + py * ex, px * ex + py * ey)
+        right = -c.right_max_rad <= bearing <= -c.right_min_rad
+        table[j, STANDING] = standing
+        table[j, SAME_DIRECTION] = same
+        table[j, HEAD_ON] = head_on
+        table[j, BEHIND] = abs(bearing) >= c.behind_min_rad
+        table[j, ON_RIGHT] = right and not same and not head_on
+    table[:, CONFLICT] = in_velocity_obstacle(rel_pos, rel_vel, combined_radius, time_horizon)
+    return table
 
 
+@njit(cache=True)
 def overtake_targets(
-    rel: PairRelations,
+    rel: np.ndarray,
     rel_pos: np.ndarray,
     neighbor_vel: np.ndarray,
     direction: np.ndarray,
     pref_speed: float,
     combined_radius: np.ndarray,
-    th: RuleThresholds,
+    c: RuleConstants,
 ) -> np.ndarray:
     """Slower robots ahead in the own lane, moving the same way or standing (to be passed).
 
@@ -166,32 +214,42 @@ def overtake_targets(
     the left (slow) lane. "In the lane": lateral offset from the line of travel below the
     combined radius plus ``overtake_clearance_m``; once it is larger the lane change is done.
     """
-    dist = np.hypot(rel_pos[:, 0], rel_pos[:, 1])
-    slower = neighbor_vel @ direction <= pref_speed - th.slower_mps
-    lateral = np.abs(rel_pos @ left_normal(direction))
-    in_lane = lateral < combined_radius + th.overtake_clearance_m
-    near = dist < th.overtake_range_m
-    ahead = rel_pos @ direction > 0.0
-    same_way = rel.same_direction | rel.standing
-    return np.asarray(same_way & ahead & slower & in_lane & near)
+    ex, ey = direction[0], direction[1]
+    out = np.zeros(rel_pos.shape[0], dtype=np.bool_)
+    for j in range(rel_pos.shape[0]):
+        px, py = rel_pos[j, 0], rel_pos[j, 1]
+        slower = neighbor_vel[j, 0] * ex + neighbor_vel[j, 1] * ey <= pref_speed - c.slower_mps
+        in_lane = abs(-px * ey + py * ex) < combined_radius[j] + c.overtake_clearance_m
+        near = math.hypot(px, py) < c.overtake_range_m
+        ahead = px * ex + py * ey > 0.0
+        same_way = rel[j, SAME_DIRECTION] or rel[j, STANDING]
+        out[j] = same_way and ahead and slower and in_lane and near
+    return out
 
 
+@njit(cache=True)
 def overtakers(
-    rel: PairRelations,
+    rel: np.ndarray,
     rel_pos: np.ndarray,
     neighbor_vel: np.ndarray,
     own_vel: np.ndarray,
     direction: np.ndarray,
-    th: RuleThresholds,
+    c: RuleConstants,
 ) -> np.ndarray:
     """Faster robots behind, moving the same way, closer than ``overtake_range_m``."""
-    dist = np.hypot(rel_pos[:, 0], rel_pos[:, 1])
-    faster = neighbor_vel @ direction >= own_vel @ direction + th.slower_mps
-    return np.asarray(rel.same_direction & rel.behind & faster & (dist < th.overtake_range_m))
+    ex, ey = direction[0], direction[1]
+    own_along = own_vel[0] * ex + own_vel[1] * ey
+    out = np.zeros(rel_pos.shape[0], dtype=np.bool_)
+    for j in range(rel_pos.shape[0]):
+        faster = neighbor_vel[j, 0] * ex + neighbor_vel[j, 1] * ey >= own_along + c.slower_mps
+        near = math.hypot(rel_pos[j, 0], rel_pos[j, 1]) < c.overtake_range_m
+        out[j] = rel[j, SAME_DIRECTION] and rel[j, BEHIND] and faster and near
+    return out
 
 
+@njit(cache=True)
 def responsibilities(
-    rel: PairRelations, overtaken_by: np.ndarray, rules: RuleSwitches, th: RuleThresholds
+    rel: np.ndarray, overtaken_by: np.ndarray, on: RuleFlags, c: RuleConstants
 ) -> np.ndarray:
     """Share of the avoidance this robot takes for each neighbour (ORCA line at ``v + share u``).
 
@@ -200,14 +258,15 @@ def responsibilities(
     never below 0.5 keeps the pair's shares summing to at least 1, so safety never rests on the
     other robot alone (shared/CORCA-NOTES.md item 4).
     """
-    give_way = np.zeros(rel.conflict.shape, dtype=bool)
-    if rules.right_priority:
-        give_way |= rel.on_right
-    if rules.overtaking:
-        give_way |= overtaken_by
-    return np.where(rel.conflict & give_way, th.yield_share, RECIPROCAL_SHARE)
+    out = np.full(rel.shape[0], RECIPROCAL_SHARE)
+    for j in range(rel.shape[0]):
+        give_way = (on.right_priority and rel[j, ON_RIGHT]) or (on.overtaking and overtaken_by[j])
+        if rel[j, CONFLICT] and give_way:
+            out[j] = c.yield_share
+    return out
 
 
+@njit(cache=True)
 def lane_velocity(
     position: np.ndarray,
     lane_start: np.ndarray,
@@ -221,19 +280,19 @@ def lane_velocity(
     The target is ``lookahead_m`` ahead along the line, shifted left by the offset; the offset
     fades linearly over the last ``2 * lookahead_m`` so the lane ends at the goal itself.
     """
-    axis = goal - lane_start
-    length = math.hypot(float(axis[0]), float(axis[1]))
+    length = math.hypot(goal[0] - lane_start[0], goal[1] - lane_start[1])
     if length == 0.0 or speed == 0.0:
-        return np.asarray(unit(goal - position) * speed)
-    along = axis / length
-    s = float((position - lane_start) @ along) + lookahead_m
+        return unit(goal - position) * speed
+    ax, ay = (goal[0] - lane_start[0]) / length, (goal[1] - lane_start[1]) / length
+    s = (position[0] - lane_start[0]) * ax + (position[1] - lane_start[1]) * ay + lookahead_m
     if s >= length:
-        return np.asarray(unit(goal - position) * speed)
-    fade = min(1.0, (length - s) / (2.0 * lookahead_m))
-    target = lane_start + along * s + left_normal(along) * offset_m * fade
-    return np.asarray(unit(target - position) * speed)
+        return unit(goal - position) * speed
+    shift = offset_m * min(1.0, (length - s) / (2.0 * lookahead_m))
+    target = np.array([lane_start[0] + ax * s - ay * shift, lane_start[1] + ay * s + ax * shift])
+    return unit(target - position) * speed
 
 
+@njit(cache=True)
 def compass_yields(rel_pos: np.ndarray, deadband_m: float) -> bool:
     """The deadlock-recovery convention: yield to a blocker lying east (else north) of oneself.
 
@@ -241,10 +300,5 @@ def compass_yields(rel_pos: np.ndarray, deadband_m: float) -> bool:
     robot yields (outside the ``deadband_m`` edge). The order is a fixed total order of places,
     so no cycle of robots can each wait for the next (the circular four-way case).
     """
-    dx, dy = float(rel_pos[0]), float(rel_pos[1])
+    dx, dy = rel_pos[0], rel_pos[1]
     return dx > 0.0 if abs(dx) > deadband_m else dy > 0.0
-
-
-def back_away_direction(rel_pos: np.ndarray) -> np.ndarray:
-    """Unit direction of a yield: straight away from the blocker."""
-    return -unit(rel_pos)
