@@ -51,16 +51,18 @@ def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]
         while env.agents:
             start = time.perf_counter()
             batch = env.observation_batch()
+            middle = time.perf_counter()
             actions = team.act_batch(batch)
-            totals["policy (incl. observation batch)"] += time.perf_counter() - start
-            start = time.perf_counter()
-            env.step(dict(zip(batch.agents, actions, strict=True)))
-            totals["env step"] += time.perf_counter() - start
+            end = time.perf_counter()
+            totals["observation batch"] += middle - start
+            totals["policy"] += end - middle
+            env.step_array(actions)  # what the evaluation runner calls
+            totals["env step"] += time.perf_counter() - end
             steps += 1
     finally:
         obs_encoding.encode_frames = encode
     inner = sum(totals[k] for k in ("physics", "sonar", "perception", "metrics", "observation"))
-    totals["env overhead (dicts, rewards, infos)"] = totals["env step"] - inner
+    totals["env bookkeeping (arrivals, records, agents)"] = totals["env step"] - inner
     return {k: v / steps * 1e6 for k, v in totals.items()}
 
 

@@ -116,6 +116,7 @@ class CorcaParallelEnv(ParallelEnv):
         }
         self.num_robots = int(scenario_params(self.config.scenario).num_robots)
         self.possible_agents = [f"robot_{i}" for i in range(self.num_robots)]
+        self._all_agents = tuple(self.possible_agents)
         self.agents: list[str] = []
         self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
         self._observation_space = obs_encoding.observation_space(self.config)
@@ -480,9 +481,11 @@ class CorcaParallelEnv(ParallelEnv):
         rows = np.array([self._agent_index[a] for a in self.agents], dtype=np.int64)
         return self._batch(rows, tuple(self.agents))
 
-    def _batch(self, rows: np.ndarray, agents: tuple[str, ...]) -> ObservationBatch:
+    def _batch(self, rows: np.ndarray | slice, agents: tuple[str, ...]) -> ObservationBatch:
         """Fresh arrays (never views of env state) for the robots ``rows``."""
         assert self._frames is not None
+        if agents == self._all_agents:
+            rows = slice(None)  # every robot in order: plain copies instead of gathers
         limits = self._world.limits
         walls = self.spec.walls
         if len(walls):
@@ -493,24 +496,24 @@ class CorcaParallelEnv(ParallelEnv):
         return ObservationBatch(
             agents=agents,
             time_s=self._step_count * self.config.sim.dt_s,
-            positions_world=self._poses[rows, :2],
-            headings_rad=self._poses[rows, 2],
-            velocities_world=self._velocities[rows],
-            turn_rates_radps=self._turn_rates[rows],
-            goals_world=self._goals[rows],
+            positions_world=self._poses[rows, :2].copy(),
+            headings_rad=self._poses[rows, 2].copy(),
+            velocities_world=self._velocities[rows].copy(),
+            turn_rates_radps=self._turn_rates[rows].copy(),
+            goals_world=self._goals[rows].copy(),
             at_goal=self._parked[rows] | (self._distances[rows] <= self.config.goal_tolerance_m),
-            sonar_ranges_m=self._sonar_m[rows],
-            neighbors=self._neighbors.table[rows],
-            neighbor_counts=self._neighbors.counts[rows],
+            sonar_ranges_m=self._sonar_m[rows].copy(),
+            neighbors=self._neighbors.table[rows].copy(),
+            neighbor_counts=self._neighbors.counts[rows].copy(),
             walls=walls,
             walls_near=near,
-            radii_m=self._radii[rows],
-            max_speeds_mps=limits.max_speed_mps[rows],
-            max_turn_rates_radps=limits.max_turn_rate_radps[rows],
-            max_accels_mps2=limits.max_accel_mps2[rows],
+            radii_m=self._radii[rows].copy(),
+            max_speeds_mps=limits.max_speed_mps[rows].copy(),
+            max_turn_rates_radps=limits.max_turn_rate_radps[rows].copy(),
+            max_accels_mps2=limits.max_accel_mps2[rows].copy(),
             drive=self.config.robot.drive,
             dt_s=self.config.sim.dt_s,
-            flat=self._frames[rows],
+            flat=self._frames[rows].copy(),
         )
 
     # ------------------------------------------------------------------ metrics and rendering
