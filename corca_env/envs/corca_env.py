@@ -25,18 +25,39 @@ from corca_env.sensors.sonar import SonarRing
 REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt")
 
 
-class _Advance(NamedTuple):
-    """What one control step produced, per robot (``(N,)`` arrays) unless noted."""
+class ArrayStep(NamedTuple):
+    """One control step as arrays over all ``N`` robots (rows of robots that did not act: zeros).
 
-    live: list[str]
-    progress: np.ndarray
-    arrived: np.ndarray
-    contacts: np.ndarray
-    at_goal: np.ndarray
+    What :meth:`CorcaParallelEnv.step` turns into PettingZoo dicts; array consumers (evaluation,
+    the SB3 adapter) read it from :meth:`CorcaParallelEnv.step_array` directly.
+
+    Attributes:
+        acted: Robots that were live agents for this step, ``(N,)`` bool.
+        observations: Flat observations after the step, ``(N, D)`` float32.
+        rewards: ``(N,)``, the weighted sum of ``reward_terms``.
+        reward_terms: ``(N, 5)`` weighted terms, columns :data:`REWARD_TERMS`.
+        terminated: ``(N,)`` bool.
+        truncated: ``(N,)`` bool (never together with ``terminated``).
+        halted: ``(N,)`` bool, the monitor's halt flag.
+        in_deadlock: ``(N,)`` bool.
+        collided: A contact began this step, ``(N,)`` bool.
+        at_goal: Parked at the final goal, ``(N,)`` bool.
+        goals_reached: Goals reached so far, ``(N,)``.
+        record: The step as the metrics saw it.
+    """
+
+    acted: np.ndarray
+    observations: np.ndarray
+    rewards: np.ndarray
+    reward_terms: np.ndarray
     terminated: np.ndarray
-    truncated: bool
+    truncated: np.ndarray
     halted: np.ndarray
     in_deadlock: np.ndarray
+    collided: np.ndarray
+    at_goal: np.ndarray
+    goals_reached: np.ndarray
+    record: StepRecord
 
 
 class CorcaParallelEnv(ParallelEnv):
@@ -216,30 +237,22 @@ class CorcaParallelEnv(ParallelEnv):
         """Apply every live agent's action for one control step (see the class docstring)."""
         if not self.agents:
             raise RuntimeError("step() called with no live agents: call reset() first")
+        live = list(self.agents)
         step = self._advance(self._validate_actions(actions))
-        n = self.num_robots
-        terms = np.column_stack(
-            (
-                step.progress,
-                step.arrived.astype(float),
-                step.contacts.astype(float),
-                np.ones(n),
-                step.halted.astype(float),
-            )
-        )
-        weighted = terms * self._reward_weights
-        rewards_vec = weighted.sum(axis=1).tolist()
-        observations = self._observations(step.live)
         rewards, terminations, truncations, infos = {}, {}, {}, {}
-        terminated = step.terminated.tolist()
+        rewards_list, terminated, truncated = (
+            step.rewards.tolist(), step.terminated.tolist(), step.truncated.tolist()
+        )  # fmt: skip
         halted, in_deadlock = step.halted.tolist(), step.in_deadlock.tolist()
-        collided, parked = (step.contacts > 0).tolist(), step.at_goal.tolist()
-        reached, term_rows = self._goals_reached.tolist(), weighted.tolist()
-        for agent in step.live:
+        collided, parked = step.collided.tolist(), step.at_goal.tolist()
+        reached, term_rows = step.goals_reached.tolist(), step.reward_terms.tolist()
+        observations = {}
+        for agent in live:
             i = self._agent_index[agent]
-            rewards[agent] = rewards_vec[i]
+            observations[agent] = step.observations[i]
+            rewards[agent] = rewards_list[i]
             terminations[agent] = terminated[i]
-            truncations[agent] = step.truncated and not terminated[i]
+            truncations[agent] = truncated[i]
             infos[agent] = {
                 "reward_terms": dict(zip(REWARD_TERMS, term_rows[i], strict=True)),
                 "halted": halted[i],
@@ -250,18 +263,15 @@ class CorcaParallelEnv(ParallelEnv):
             }
         if not self.agents:
             summary = self.episode_summary()
-            for agent in step.live:
+            for agent in live:
                 infos[agent]["episode"] = summary
         return observations, rewards, terminations, truncations, infos
 
-    def step_array(self, actions: np.ndarray) -> StepRecord:
-        """:meth:`step` without the per-agent dicts, for evaluation loops: the same dynamics.
+    def step_array(self, actions: np.ndarray) -> ArrayStep:
+        """:meth:`step` for array consumers: the same dynamics, arrays instead of dicts.
 
         Args:
             actions: ``(len(agents), 2)``, row ``i`` for ``agents[i]``.
-
-        Returns:
-            The step's :class:`StepRecord` (also :attr:`last_record`).
 
         Raises:
             ValueError: On a wrong shape or a non-finite action (naming the agent).
@@ -273,12 +283,12 @@ class CorcaParallelEnv(ParallelEnv):
             self._explain_bad_values(dict(zip(self.agents, values, strict=False)), values.shape)
         commands = np.zeros((self.num_robots, 2))
         commands[self._live_rows()] = values
-        self._advance(commands)
-        assert self.last_record is not None
-        return self.last_record
+        return self._advance(commands)
 
-    def _advance(self, commands: np.ndarray) -> _Advance:
+    def _advance(self, commands: np.ndarray) -> ArrayStep:
         """One control step from ``(N, 2)`` commands: physics, arrivals, metrics, sensing."""
+        acted = np.zeros(self.num_robots, dtype=bool)
+        acted[self._live_rows()] = True
         commands[self._parked | ~self._active] = 0.0
         events = self._world.step(commands)
         n = self.num_robots
@@ -302,7 +312,7 @@ class CorcaParallelEnv(ParallelEnv):
             distances = self._goal_distances()
         self._distances = distances
         at_goal = self._parked.copy()
-        self.last_record = StepRecord(
+        record = StepRecord(
             time_s=time_s,
             positions_world=self._world.poses[:, :2],
             velocities_world=self._world.velocities,
@@ -315,13 +325,21 @@ class CorcaParallelEnv(ParallelEnv):
             new_robot_contacts=robot_contacts,
             new_wall_contacts=wall_contacts,
         )
-        flags = self._metrics.update(self.last_record)
-        live = list(self.agents)
-        terminated = self._terminated(arrived)
-        truncated = self._step_count >= self._max_steps
+        self.last_record = record
+        flags = self._metrics.update(record)
+        terms = (
+            np.column_stack((progress, arrived, contacts, np.ones(n), flags.halted))
+            * self._reward_weights
+        )
+        terms[~acted] = 0.0
+        terminated = self._terminated(arrived) & acted
+        truncated = np.full(n, self._step_count >= self._max_steps) & acted & ~terminated
         self._sense()
-        if truncated or terminated.any():
-            self.agents = [a for a in live if not (truncated or terminated[self._agent_index[a]])]
+        if truncated.any() or terminated.any():
+            live = list(self.agents)
+            self.agents = [a for a in live if acted[self._agent_index[a]] and not (
+                terminated[self._agent_index[a]] or truncated[self._agent_index[a]]
+            )]  # fmt: skip
             self._live = set(self.agents)
             if self.config.finish_mode == "remove":
                 for agent in live:
@@ -329,10 +347,21 @@ class CorcaParallelEnv(ParallelEnv):
                         self._deactivate(self._agent_index[agent])
         if self.render_mode == "human":
             self.render()
-        return _Advance(
-            live, progress, arrived, contacts, at_goal, terminated, truncated,
-            flags.halted, flags.in_deadlock,
-        )  # fmt: skip
+        assert self._frames is not None
+        return ArrayStep(
+            acted=acted,
+            observations=self._frames.copy(),
+            rewards=terms.sum(axis=1),
+            reward_terms=terms,
+            terminated=terminated,
+            truncated=truncated,
+            halted=flags.halted & acted,
+            in_deadlock=flags.in_deadlock & acted,
+            collided=(contacts > 0) & acted,
+            at_goal=at_goal,
+            goals_reached=self._goals_reached.copy(),
+            record=record,
+        )
 
     def _live_rows(self) -> list[int]:
         return [self._agent_index[a] for a in self.agents]
@@ -492,7 +521,7 @@ class CorcaParallelEnv(ParallelEnv):
             distances = point_segment_distance(self._poses[rows, :2], walls)
             near = distances <= self.config.perception.wall_range_m
         else:
-            near = np.zeros((len(rows), 0), dtype=bool)
+            near = np.zeros((len(agents), 0), dtype=bool)
         return ObservationBatch(
             agents=agents,
             time_s=self._step_count * self.config.sim.dt_s,

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from corca_env.envs.corca_env import CorcaParallelEnv
+from corca_env.envs.corca_env import REWARD_TERMS, CorcaParallelEnv
 from corca_env.envs.factory import parallel_env
 
 StepArrays = tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]
@@ -82,42 +82,50 @@ class CopyRunner:
 
     def step(self, actions: np.ndarray) -> StepArrays:
         """One control step of every live robot (see the module docstring for finished ones)."""
-        live = list(self.env.agents)
-        obs, rewards, terminated, truncated, env_infos = self.env.step(
-            {a: actions[self._slot[a]] for a in live}
-        )
+        env = self.env
+        live = [self._slot[a] for a in env.agents]
+        step = env.step_array(actions[live])
         n = self.num_slots
-        next_obs = np.tile(self._zeros, (n, 1))
-        reward_row = np.zeros(n, dtype=np.float32)
-        dones = np.zeros(n, dtype=bool)
+        dones = step.terminated | step.truncated
+        next_obs = np.where(step.acted[:, None] & ~dones[:, None], step.observations, self._zeros)
+        rewards = step.rewards.astype(np.float32)
+        self._returns += step.rewards
+        self._lengths += step.acted
         infos: list[dict[str, Any]] = [{} for _ in range(n)]
-        for i, agent in enumerate(self.agents):
-            if agent not in obs:
+        terms = step.reward_terms.tolist()
+        flags = zip(
+            step.halted.tolist(), step.in_deadlock.tolist(), step.collided.tolist(),
+            step.at_goal.tolist(), step.goals_reached.tolist(), strict=True,
+        )  # fmt: skip
+        for i, (halted, in_deadlock, collided, at_goal, reached) in enumerate(flags):
+            if not step.acted[i]:
                 continue
-            info = dict(env_infos[agent])
-            if "episode" in info:
-                info["episode_summary"] = info.pop("episode")
-            reward_row[i] = rewards[agent]
-            self._returns[i] += rewards[agent]
-            self._lengths[i] += 1
-            dones[i] = terminated[agent] or truncated[agent]
-            info["TimeLimit.truncated"] = bool(truncated[agent] and not terminated[agent])
+            info: dict[str, Any] = {
+                "reward_terms": dict(zip(REWARD_TERMS, terms[i], strict=True)),
+                "halted": halted,
+                "in_deadlock": in_deadlock,
+                "collided": collided,
+                "at_goal": at_goal,
+                "goals_reached": reached,
+                "TimeLimit.truncated": bool(step.truncated[i]),
+            }
             if dones[i]:
-                info["terminal_observation"] = obs[agent]
+                info["terminal_observation"] = step.observations[i]
                 info["episode"] = self._episode_stats(i)
                 if self._episodic:
-                    info["is_success"] = bool(info["at_goal"])
-            else:
-                next_obs[i] = obs[agent]
+                    info["is_success"] = at_goal
             infos[i] = info
-        if not self.env.agents:
-            for i, agent in enumerate(self.agents):
-                if agent not in obs:
+        if not env.agents:
+            summary = env.episode_summary()
+            for i in range(n):
+                if step.acted[i]:
+                    infos[i]["episode_summary"] = summary
+                else:
                     dones[i] = True
                     infos[i] = {"terminal_observation": self._zeros.copy(), "filler": True}
                     infos[i]["TimeLimit.truncated"] = False
             next_obs = self.reset()
-        return next_obs, reward_row, dones, infos
+        return next_obs.astype(np.float32, copy=False), rewards, dones, infos
 
     def _episode_stats(self, slot: int) -> dict[str, float]:
         """SB3 Monitor-style ``{"r", "l", "t"}`` of one robot's finished episode."""

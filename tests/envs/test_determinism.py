@@ -93,18 +93,27 @@ def test_removed_robots_leave_the_world() -> None:
     assert gone == set(env.possible_agents)
 
 
-def test_step_array_is_step_without_the_dicts() -> None:
+def test_step_array_is_step_as_arrays() -> None:
     envs = [corca_env.parallel_env("antipodal_jittered", finish_mode="remove") for _ in range(2)]
     for env in envs:
         env.reset(seed=3)
     rng = np.random.default_rng(0)
     while envs[0].agents:
         actions = rng.uniform(-1, 1, (len(envs[0].agents), 2))
-        observations, *_ = envs[0].step(dict(zip(envs[0].agents, actions, strict=True)))
-        record = envs[1].step_array(actions)
+        live = list(envs[0].agents)
+        observations, rewards, terms, truncs, infos = envs[0].step(
+            dict(zip(live, actions, strict=True))
+        )
+        step = envs[1].step_array(actions)
         assert envs[1].agents == envs[0].agents
-        np.testing.assert_array_equal(record.positions_world, envs[0].last_record.positions_world)
-        batch = envs[1].observation_batch()
-        for k, agent in enumerate(batch.agents):
-            np.testing.assert_array_equal(batch.flat[k], observations[agent])
+        np.testing.assert_array_equal(
+            step.record.positions_world, envs[0].last_record.positions_world
+        )
+        rows = [int(a.split("_")[1]) for a in live]
+        assert step.acted.sum() == len(live) and step.acted[rows].all()
+        np.testing.assert_array_equal(step.observations[rows], [observations[a] for a in live])
+        assert step.rewards[rows].tolist() == [rewards[a] for a in live]
+        assert step.terminated[rows].tolist() == [terms[a] for a in live]
+        assert step.truncated[rows].tolist() == [truncs[a] for a in live]
+        assert step.halted[rows].tolist() == [infos[a]["halted"] for a in live]
     assert envs[0].episode_summary() == envs[1].episode_summary()
