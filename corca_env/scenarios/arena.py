@@ -17,7 +17,8 @@ class RandomArenaParams:
     Attributes:
         num_robots: Robot count.
         side_m: Side of the room for 8 robots; scaled by sqrt(num_robots / 8).
-        clearance_m: Extra gap kept between robots, and to walls, when drawing positions.
+        clearance_m: Extra gap kept between robots, and to walls, when drawing positions (goals
+            are a further robot diameter apart: see :func:`build_random_arena`).
         duration_s: Episode length.
     """
 
@@ -52,13 +53,19 @@ def _draw_separated(
 def build_random_arena(
     params: RandomArenaParams, robot_radius_m: float, rng: np.random.Generator
 ) -> ScenarioSpec:
-    """Seeded random starts, goals and headings, all clear of each other and of the walls."""
+    """Seeded random starts, goals and headings, all clear of each other and of the walls.
+
+    Starts are one robot diameter plus the clearance apart; goals two diameters plus the
+    clearance, so that a robot always fits between two robots parked at their goals. With goals
+    only one diameter apart, parked robots closed gaps that goal seeking is drawn into: ORCA
+    stopped wedged between two of them in 6 of the first 20 seeds, a trap of the layout.
+    """
     side = params.side_m * np.sqrt(params.num_robots / 8)
     half = side / 2
     inner = half - robot_radius_m - params.clearance_m
     gap = 2 * robot_radius_m + params.clearance_m
     starts = _draw_separated(params.num_robots, inner, gap, rng, "start")
-    goals = _draw_separated(params.num_robots, inner, gap, rng, "goal")
+    goals = _draw_separated(params.num_robots, inner, gap + 2 * robot_radius_m, rng, "goal")
     headings = rng.uniform(-np.pi, np.pi, params.num_robots)
     return ScenarioSpec(
         name="random_arena",

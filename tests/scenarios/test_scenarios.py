@@ -68,3 +68,16 @@ def test_doorway_gap_admits_one_robot_not_two() -> None:
 def test_bad_params_are_rejected_with_field() -> None:
     with pytest.raises(ConfigError, match=r"scenario\.params\.num_robots=6"):
         _spec("crossing", num_robots=6)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_random_arena_leaves_room_between_parked_robots(seed: int) -> None:
+    spec = _spec("random_arena", seed=seed)
+    goals = spec.waypoints[:, 0]
+    gaps = np.hypot(*(goals[:, None] - goals[None]).transpose(2, 0, 1))
+    np.fill_diagonal(gaps, np.inf)
+    assert gaps.min() >= 4 * RADIUS + 0.3 - 1e-12  # a robot fits between any two parked ones
+    starts = spec.starts[:, :2]
+    gaps = np.hypot(*(starts[:, None] - starts[None]).transpose(2, 0, 1))
+    np.fill_diagonal(gaps, np.inf)
+    assert gaps.min() >= 2 * RADIUS + 0.3 - 1e-12
