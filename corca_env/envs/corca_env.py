@@ -205,6 +205,7 @@ class CorcaParallelEnv(ParallelEnv):
         self._distances = self._goal_distances()
         self.agents = list(self.possible_agents)
         self._live = set(self.agents)
+        self._live_mask = np.ones(self.num_robots, dtype=bool)
         self._metrics = EpisodeMetrics(
             config.monitor,
             EpisodeSetup(
@@ -282,13 +283,12 @@ class CorcaParallelEnv(ParallelEnv):
         if values.shape != (len(self.agents), 2) or not np.isfinite(values).all():
             self._explain_bad_values(dict(zip(self.agents, values, strict=False)), values.shape)
         commands = np.zeros((self.num_robots, 2))
-        commands[self._live_rows()] = values
+        commands[self._live_mask] = values  # agents are listed in robot order
         return self._advance(commands)
 
     def _advance(self, commands: np.ndarray) -> ArrayStep:
         """One control step from ``(N, 2)`` commands: physics, arrivals, metrics, sensing."""
-        acted = np.zeros(self.num_robots, dtype=bool)
-        acted[self._live_rows()] = True
+        acted = self._live_mask.copy()
         commands[self._parked | ~self._active] = 0.0
         events = self._world.step(commands)
         n = self.num_robots
@@ -327,10 +327,10 @@ class CorcaParallelEnv(ParallelEnv):
         )
         self.last_record = record
         flags = self._metrics.update(record)
-        terms = (
-            np.column_stack((progress, arrived, contacts, np.ones(n), flags.halted))
-            * self._reward_weights
-        )
+        terms = np.empty((n, len(REWARD_TERMS)))
+        terms[:, 0], terms[:, 1], terms[:, 2] = progress, arrived, contacts
+        terms[:, 3], terms[:, 4] = 1.0, flags.halted
+        terms *= self._reward_weights
         terms[~acted] = 0.0
         terminated = self._terminated(arrived) & acted
         truncated = np.full(n, self._step_count >= self._max_steps) & acted & ~terminated
@@ -341,6 +341,7 @@ class CorcaParallelEnv(ParallelEnv):
                 terminated[self._agent_index[a]] or truncated[self._agent_index[a]]
             )]  # fmt: skip
             self._live = set(self.agents)
+            self._live_mask[[self._agent_index[a] for a in live if a not in self._live]] = False
             if self.config.finish_mode == "remove":
                 for agent in live:
                     if agent not in self._live:
@@ -362,9 +363,6 @@ class CorcaParallelEnv(ParallelEnv):
             goals_reached=self._goals_reached.copy(),
             record=record,
         )
-
-    def _live_rows(self) -> list[int]:
-        return [self._agent_index[a] for a in self.agents]
 
     def _validate_actions(self, actions: dict[str, Any]) -> np.ndarray:
         """Stack the live agents' actions into ``(N, 2)``; raise ``ValueError`` naming the agent."""
