@@ -43,3 +43,4 @@ thresholds:
   yield_time_s: 3.0           # the yielding robot backs away this long
   yield_speed_mps: 0.35
   compass_deadband_m: 0.1
+  robot_clearance_m: 0.05     # other robots seen this much larger (walls: ORCA's margin only)

@@ -64,6 +64,9 @@ class RuleThresholds:
         yield_time_s: A yielding robot backs away for this long.
         yield_speed_mps: Speed of the back-away manoeuvre.
         compass_deadband_m: The compass convention compares x, or y when ``|dx|`` is below this.
+        robot_clearance_m: Extra clearance kept from other robots (added to their perceived
+            radius in every rule and in ORCA); walls keep ORCA's own margin, so that narrow
+            doorways stay passable.
     """
 
     yield_share: float = 0.8
@@ -87,6 +90,7 @@ class RuleThresholds:
     yield_time_s: float = 3.0
     yield_speed_mps: float = 0.35
     compass_deadband_m: float = 0.1
+    robot_clearance_m: float = 0.05
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

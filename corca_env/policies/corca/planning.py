@@ -230,6 +230,8 @@ def corca_velocities(
 ) -> np.ndarray:
     """One C-ORCA step for ``n`` robots: :func:`plan_preferences`, ORCA, :func:`advance_recovery`.
 
+    Every perceived neighbour is seen ``robot_clearance_m`` larger than perceived.
+
     Args:
         positions: As in :func:`plan_preferences` (``neighbors`` hold relative positions).
         velocities: Same.
@@ -256,6 +258,8 @@ def corca_velocities(
         ``(n, 2)`` new world-frame velocities.
     """
     neighbor_dist, max_neighbors, time_horizon, time_horizon_obst = orca
+    neighbors = neighbors.copy()
+    neighbors[:, :, 4] += c.robot_clearance_m
     prefs, shares, directions = plan_preferences(
         positions, velocities, goals, headings, pref0s, max_speeds, neighbors, counts, radii, dt,
         time_horizon, on, c, lanes, has_lane, timers, yield_dirs,

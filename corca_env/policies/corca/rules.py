@@ -67,6 +67,7 @@ class RuleConstants(NamedTuple):
     yield_time_s: float
     yield_speed_mps: float
     compass_deadband_m: float
+    robot_clearance_m: float
 
 
 class RuleFlags(NamedTuple):
@@ -103,6 +104,7 @@ def constants(th: RuleThresholds) -> RuleConstants:
         yield_time_s=th.yield_time_s,
         yield_speed_mps=th.yield_speed_mps,
         compass_deadband_m=th.compass_deadband_m,
+        robot_clearance_m=th.robot_clearance_m,
     )
 
 
