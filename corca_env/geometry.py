@@ -34,7 +34,9 @@ def _point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndar
 
 
 @numba.njit(cache=True)
-def _ray_segment(ox: float, oy: float, dx: float, dy: float, seg: np.ndarray, best: float) -> float:
+def ray_segment_hit(
+    ox: float, oy: float, dx: float, dy: float, seg: np.ndarray, best: float
+) -> float:
     """Distance along the ray to segment ``seg`` ``(ax, ay, bx, by)`` if nearer than ``best``."""
     ax, ay = seg[0], seg[1]
     ex, ey = seg[2] - ax, seg[3] - ay
@@ -101,7 +103,7 @@ def cast_ring(
             dx, dy = np.cos(poses[i, 2] + angles[r]), np.sin(poses[i, 2] + angles[r])
             best = max_range
             for w in range(walls.shape[0]):
-                best = _ray_segment(ox, oy, dx, dy, walls[w], best)
+                best = ray_segment_hit(ox, oy, dx, dy, walls[w], best)
             for k in range(offsets[i], offsets[i + 1]):
                 j = candidates[k]
                 qx, qy = poses[j, 0] - ox, poses[j, 1] - oy
@@ -111,6 +113,6 @@ def cast_ring(
                 if abs(qx * dy - qy * dx) > reach:
                     continue
                 for e in range(4):
-                    best = _ray_segment(ox, oy, dx, dy, boxes[j, e], best)
+                    best = ray_segment_hit(ox, oy, dx, dy, boxes[j, e], best)
             out[i, r] = best
     return out

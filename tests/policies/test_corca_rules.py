@@ -165,3 +165,16 @@ def test_params_yaml_registry_and_strict_errors() -> None:
         make_policy("corca", thresholds={"yield_share": 0.3})
     with pytest.raises(ConfigError, match="right_min_deg"):
         RuleThresholds(right_min_deg=160.0)
+
+
+def test_a_yielding_robot_pinned_against_a_wall_steps_aside() -> None:
+    from corca_env.policies.corca.planning import yield_direction
+
+    wall_west = np.array([[-0.6, -5.0, -0.6, 5.0]])  # 0.6 m behind a robot whose blocker is east
+    blocker = np.array([1.0, 0.0])
+    free = yield_direction(np.zeros(2), blocker, np.zeros((0, 4)), 1.5)
+    np.testing.assert_allclose(free, [-1.0, 0.0])  # open space: straight away from the blocker
+    pinned = yield_direction(np.zeros(2), blocker, wall_west, 1.5)
+    np.testing.assert_allclose(pinned, [0.0, -1.0], atol=1e-12)  # away turned left: sideways
+    both = np.vstack((wall_west, [[-5.0, -0.6, 5.0, -0.6]]))
+    np.testing.assert_allclose(yield_direction(np.zeros(2), blocker, both, 1.5), [0, 1], atol=1e-12)

@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
+from corca_env.geometry import ray_segment_hit
 from corca_env.policies.corca.rules import (
     SAME_DIRECTION,
     RuleConstants,
@@ -154,7 +155,46 @@ def plan_preferences(
 
 
 @njit(cache=True)
+def free_distance(
+    position: np.ndarray, direction: np.ndarray, walls: np.ndarray, reach: float
+) -> float:
+    """Distance from ``position`` along the unit ``direction`` to the nearest wall (``reach`` max).
+
+    Args:
+        position: ``(2,)``.
+        direction: ``(2,)`` unit vector.
+        walls: ``(m, 4)`` segments ``(ax, ay, bx, by)``.
+        reach: Largest distance of interest.
+    """
+    best = reach
+    for w in range(walls.shape[0]):
+        best = ray_segment_hit(position[0], position[1], direction[0], direction[1], walls[w], best)
+    return best
+
+
+@njit(cache=True)
+def yield_direction(
+    position: np.ndarray, blocker: np.ndarray, walls: np.ndarray, need: float
+) -> np.ndarray:
+    """Where a yielding robot backs off: straight away from its blocker, else sideways.
+
+    Away from the blocker if the walls leave ``need`` metres that way; otherwise the first of
+    the two perpendiculars (the away direction turned left, then right) that does; otherwise
+    straight away. A robot pinned against a wall by its blocker thus steps aside instead of
+    pressing into the wall (which left three robots at a wall yielding forever in one hour of
+    roaming).
+    """
+    away = -unit(blocker)
+    for angle in (0.0, 0.5 * math.pi, -0.5 * math.pi):
+        candidate = rotate(away, angle)
+        if free_distance(position, candidate, walls, need) >= need:
+            return candidate
+    return away
+
+
+@njit(cache=True)
 def advance_recovery(
+    positions: np.ndarray,
     at_goal: np.ndarray,
     pref0s: np.ndarray,
     velocities: np.ndarray,
@@ -164,6 +204,7 @@ def advance_recovery(
     counts: np.ndarray,
     radii: np.ndarray,
     dt: float,
+    walls: np.ndarray,
     c: RuleConstants,
     timers: np.ndarray,
     yield_dirs: np.ndarray,
@@ -172,8 +213,9 @@ def advance_recovery(
 
     A robot is blocked when it has somewhere to go but neither moves nor is given a velocity by
     ORCA, with a robot ahead within the combined radius plus ``block_range_m``. Blocked for
-    ``block_time_s``, it yields (backs straight away from its nearest blocker for
-    ``yield_time_s``) iff :func:`~.rules.compass_yields` says so. Robots already yielding skip.
+    ``block_time_s``, it yields (backs off along :func:`yield_direction` from its nearest blocker
+    for ``yield_time_s``) iff :func:`~.rules.compass_yields` says so. Robots already yielding
+    skip. ``walls`` are the known segments, ``(m, 4)``.
     """
     slow = c.block_speed_mps
     for i in range(at_goal.shape[0]):
@@ -202,7 +244,8 @@ def advance_recovery(
         blocker = np.ascontiguousarray(neighbors[i, nearest, 0:2])
         if compass_yields(blocker, c.compass_deadband_m):
             timers[i, 1] = c.yield_time_s
-            yield_dirs[i] = -unit(blocker)
+            need = radii[i] + c.yield_speed_mps * c.yield_time_s
+            yield_dirs[i] = yield_direction(positions[i], blocker, walls, need)
 
 
 @njit(cache=True)
@@ -217,6 +260,7 @@ def corca_velocities(
     neighbors: np.ndarray,
     counts: np.ndarray,
     radii: np.ndarray,
+    walls: np.ndarray,
     vertices: np.ndarray,
     links: np.ndarray,
     orca: tuple[float, int, float, float],
@@ -243,6 +287,7 @@ def corca_velocities(
         neighbors: Same.
         counts: Same.
         radii: Same.
+        walls: ``(m, 4)`` known wall segments ``(ax, ay, bx, by)``, for the yield direction.
         vertices: Obstacle vertices (:class:`~corca_env.policies.orca.lines.ObstacleSet`).
         links: Obstacle links, same.
         orca: ``(neighbor_dist, max_neighbors, time_horizon, time_horizon_obst)``.
@@ -277,7 +322,7 @@ def corca_velocities(
         )  # fmt: skip
     if on.deadlock_recovery:
         advance_recovery(
-            at_goal, pref0s, velocities, new, directions, neighbors, counts, radii, dt, c,
-            timers, yield_dirs,
+            positions, at_goal, pref0s, velocities, new, directions, neighbors, counts, radii,
+            dt, walls, c, timers, yield_dirs,
         )  # fmt: skip
     return new

@@ -92,10 +92,11 @@ class CorcaController:
         radii = planning_radius(o, radii_m, max_speeds, drive, dt_s)
         pref0s = preferred_velocities(positions, goals, max_speeds, o.slowdown_dist_m)
         obstacles = self._walls.get(walls)
+        segments = np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4)
         new = corca_velocities(
             positions, velocities, goals, headings, at_goal, pref0s, max_speeds, neighbors,
-            counts, radii, obstacles.vertices, obstacles.links, self._orca, dt_s, self._flags,
-            self._constants, lanes, has_lane, timers, yield_dirs,
+            counts, radii, segments, obstacles.vertices, obstacles.links, self._orca, dt_s,
+            self._flags, self._constants, lanes, has_lane, timers, yield_dirs,
         )  # fmt: skip
         if rows is not None:
             for whole, part in zip(
