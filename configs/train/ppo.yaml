@@ -28,11 +28,11 @@ default:
 # crossing (walls nearby); robots park on arrival; sonar + the 4 nearest perceived neighbours.
 # corridor_headon, antipodal_jittered and roaming stay unseen for evaluation.
 random_arena:
-  total_timesteps: 4000000
+  total_timesteps: 2000000
   n_envs: 2
   mix: [crossing]
   checkpoint_every: 1000000
   observation: {neighbors: 4, frame_stack: 1}
-  reward: {progress: 1.0, arrival: 10.0, collision: -5.0, time: -0.01, halt: -0.05}
+  reward: {progress: 1.0, arrival: 10.0, collision: -10.0, time: -0.01, halt: -0.05}
   ppo: {n_epochs: 10}
   eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}

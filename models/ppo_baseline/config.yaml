@@ -9,11 +9,11 @@ observation:
 reward:
   progress: 1.0
   arrival: 10.0
-  collision: -5.0
+  collision: -10.0
   time: -0.01
   halt: -0.05
 seed: 0
-total_timesteps: 4000000
+total_timesteps: 2000000
 n_envs: 2
 subprocess: false
 torch_threads: 1
