@@ -5,7 +5,7 @@ neighbor_dist: 5.0        # m, robots closer than this are considered
 max_neighbors: 10         # the nearest this many give a constraint
 time_horizon: 2.0         # s, robot-robot velocity obstacle horizon (shared/CORCA-NOTES.md)
 time_horizon_obst: 2.0    # s, wall velocity obstacle horizon
-radius: null              # m, null = the robot's own bounding radius (0.402 m for the P3-AT)
+radius: null              # m, null = the robot's own bounding radius (0.438 m for the P3-AT)
 safety_margin_m: 0.05     # m, added to the radius above
 max_speed: null           # m/s, null = the robot's own speed limit
 slowdown_dist_m: 1.0      # m, preferred speed falls linearly to 0 inside this goal distance

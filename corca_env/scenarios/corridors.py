@@ -74,14 +74,17 @@ class OvertakingParams:
 
     Attributes:
         num_robots: Robot count; the front half is slow.
-        width_m: Corridor width (room for a lane change).
+        width_m: Corridor width. The default leaves a passing lane on both sides of a robot
+            parked anywhere within the goal tolerance (0.3 m) of its centreline goal: half the
+            width >= 0.3 + parked radius (0.438) + two passing ORCA discs on diff (2 x 0.558).
+            At 3.0 m no fast robot's ORCA disc fits beside a robot parked on the centreline.
         spacing_m: Gap between successive robots in the start column.
         slow_speed_mps: Speed cap of the slow robots (the fast ones use the robot limit).
         duration_s: Episode length.
     """
 
     num_robots: int = 8
-    width_m: float = 3.0
+    width_m: float = 3.7
     spacing_m: float = 1.5
     slow_speed_mps: float = 0.3
     duration_s: float = 120.0

@@ -89,17 +89,20 @@ def test_overtaker_changes_lane_to_the_right_and_overtaken_keeps_left(
     slow = ((1.2, 0), (0.3, 0), (6, 0))
     v_fast = CorcaPolicy().desired_velocity(pair(make_observation, fast, slow[:2]))
     assert v_fast[1] < -0.05
-    slow_obs = pair(make_observation, slow, fast[:2])
-    v_slow = CorcaPolicy().desired_velocity(slow_obs)
-    assert v_slow[1] > 0.0  # keeps left
-    beside = pair(make_observation, slow, ((-0.8, -0.9), (0.7, 0)))  # passing, not in conflict
+    coming = pair(make_observation, slow, ((-1.3, 0), (0.7, 0)), max_speed_mps=0.3)
+    assert CorcaPolicy().desired_velocity(coming)[1] > 0.0  # keeps left
+    slow_obs = pair(make_observation, slow, fast[:2], max_speed_mps=0.3)
+    passing = ((-0.8, -0.9), (0.7, 0))  # beside, not in conflict
+    beside = pair(make_observation, slow, passing, max_speed_mps=0.3)
     assert np.hypot(*CorcaPolicy().desired_velocity(beside)) <= 0.3 + 1e-9  # does not speed up
     rows = slow_obs.neighbors
     direction = np.array([1.0, 0.0])
     rel = r.relations(
         rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, np.array([0.854]), 2.0, C
     )
-    behind = r.overtakers(rel, rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, C)
+    behind = r.overtakers(
+        rel, rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, 0.3, C
+    )
     shares = r.responsibilities(rel, behind, r.flags(CorcaParams().rules), C)
     assert behind.tolist() == [True] and shares.tolist() == [TH.yield_share]
     off = CorcaParams.from_dict({"rules": {"overtaking": False}})
@@ -178,3 +181,48 @@ def test_a_yielding_robot_pinned_against_a_wall_steps_aside() -> None:
     np.testing.assert_allclose(pinned, [0.0, -1.0], atol=1e-12)  # away turned left: sideways
     both = np.vstack((wall_west, [[-5.0, -0.6, 5.0, -0.6]]))
     np.testing.assert_allclose(yield_direction(np.zeros(2), blocker, both, 1.5), [0, 1], atol=1e-12)
+
+
+def corridor(half_width: float) -> np.ndarray:
+    """Side walls of an x-aligned corridor, as ``(2, 4)`` segments."""
+    return np.array(
+        [[-20.0, -half_width, 20.0, -half_width], [-20.0, half_width, 20.0, half_width]]
+    )
+
+
+@pytest.mark.parametrize(
+    ("parked_y", "standing", "expected_side"),
+    [
+        (0.0, True, -1.0),  # centred, robot behind it on its right: pass on the right
+        (-0.3, True, 1.0),  # parked right of centre: only the left leaves room
+        (0.0, False, -1.0),  # a moving slow robot: overtaken on its right
+    ],
+)
+def test_lane_change_aims_beside_the_target_on_the_side_with_room(
+    parked_y: float, standing: bool, expected_side: float
+) -> None:
+    from corca_env.policies.corca.planning import passing_velocity
+
+    position, direction = np.array([0.0, -0.1]), np.array([1.0, 0.0])
+    rel_pos = np.array([[2.0, parked_y + 0.1]])
+    rel = np.zeros((1, 6), dtype=bool)
+    rel[0, r.STANDING] = standing
+    rel[0, r.SAME_DIRECTION] = not standing
+    combined = np.array([1.0])
+    v = passing_velocity(
+        position, direction, rel, rel_pos, combined, np.array([True]), 0.56, 0.7, corridor(1.85)
+    )
+    assert np.isclose(np.hypot(*v), 0.7)
+    aim_y = position[1] + v[1] / v[0] * rel_pos[0, 0]  # where the line reaches the target
+    np.testing.assert_allclose(aim_y, parked_y + expected_side * combined[0])
+
+
+def test_a_robot_held_up_ahead_is_not_overtaken_by_its_queueing_peer() -> None:
+    rel = np.zeros((1, 6), dtype=bool)
+    rel[0, r.SAME_DIRECTION] = rel[0, r.BEHIND] = True
+    rel_pos, direction = np.array([[-1.0, 0.0]]), np.array([1.0, 0.0])
+    peer = np.array([[0.2, 0.0]])  # creeping up at 0.2 m/s behind a robot standing still
+    standing = np.zeros(2)
+    assert not r.overtakers(rel, rel_pos, peer, standing, direction, 0.3, C)[0]  # wants 0.3
+    fast = np.array([[0.7, 0.0]])
+    assert r.overtakers(rel, rel_pos, fast, standing, direction, 0.3, C)[0]

@@ -16,6 +16,7 @@ from numba import njit
 from corca_env.geometry import ray_segment_hit
 from corca_env.policies.corca.rules import (
     SAME_DIRECTION,
+    STANDING,
     RuleConstants,
     RuleFlags,
     compass_yields,
@@ -32,6 +33,44 @@ from corca_env.policies.orca.velocity import compute_new_velocity
 
 
 @njit(cache=True)
+def passing_velocity(
+    position: np.ndarray,
+    direction: np.ndarray,
+    rel: np.ndarray,
+    rel_pos: np.ndarray,
+    combined: np.ndarray,
+    passing: np.ndarray,
+    radius: float,
+    speed: float,
+    walls: np.ndarray,
+) -> np.ndarray:
+    """Preferred velocity of a lane change past the nearest overtake target.
+
+    It aims at the point beside the target where the two ORCA discs would just touch. A moving
+    target is passed on its right, as left-hand traffic overtakes; a standing one is an obstacle
+    and is passed on the side the robot already is on. Either way the other side is taken when
+    only it leaves the room a passing disc needs against the known walls (``combined +
+    radius`` from the target's centre), so a robot parked off-centre in a corridor is passed
+    where it can be passed at all.
+    """
+    nearest, nearest_dist = -1, np.inf
+    for j in range(rel_pos.shape[0]):
+        dist = math.hypot(rel_pos[j, 0], rel_pos[j, 1])
+        if passing[j] and dist < nearest_dist:
+            nearest, nearest_dist = j, dist
+    target = position + rel_pos[nearest]
+    need = combined[nearest] + radius
+    left = np.array([-direction[1], direction[0]])
+    lateral = rel_pos[nearest, 0] * left[0] + rel_pos[nearest, 1] * left[1]
+    side = -1.0 if not rel[nearest, STANDING] or lateral > 0.0 else 1.0
+    room = free_distance(target, side * left, walls, need)
+    if room < need <= free_distance(target, -side * left, walls, need):
+        side = -side
+    aim = target + side * combined[nearest] * left
+    return unit(aim - position) * speed
+
+
+@njit(cache=True)
 def shape_preference(
     pref0: np.ndarray,
     position: np.ndarray,
@@ -44,11 +83,16 @@ def shape_preference(
     neighbor_vel: np.ndarray,
     combined: np.ndarray,
     overtaken_by: np.ndarray,
+    radius: float,
+    walls: np.ndarray,
     time_horizon: float,
     on: RuleFlags,
     c: RuleConstants,
 ) -> np.ndarray:
-    """Apply keep-left, overtaking and left-turn to the goal-seeking preferred velocity."""
+    """Apply keep-left, overtaking and left-turn to the goal-seeking preferred velocity.
+
+    ``radius`` is the own ORCA radius and ``walls`` the known segments (the passing side).
+    """
     k = rel_pos.shape[0]
     speed = math.hypot(pref0[0], pref0[1])
     others_near = False
@@ -63,7 +107,9 @@ def shape_preference(
     if on.overtaking:
         passing = overtake_targets(rel, rel_pos, neighbor_vel, direction, speed, combined, c)
         if passing.any():
-            pref = rotate(pref, -c.overtake_angle_rad)
+            pref = passing_velocity(
+                position, direction, rel, rel_pos, combined, passing, radius, speed, walls
+            )
         if overtaken:
             own = max(math.hypot(velocity[0], velocity[1]), c.moving_mps)
             pref = pref * min(1.0, own / max(speed, 1e-12))
@@ -86,6 +132,7 @@ def plan_preferences(
     neighbors: np.ndarray,
     counts: np.ndarray,
     radii: np.ndarray,
+    walls: np.ndarray,
     dt: float,
     time_horizon: float,
     on: RuleFlags,
@@ -107,6 +154,7 @@ def plan_preferences(
         neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
         counts: ``(n,)`` valid neighbour rows.
         radii: ``(n,)`` ORCA planning radii.
+        walls: ``(m, 4)`` known wall segments ``(ax, ay, bx, by)`` (the passing side).
         dt: Control step, seconds (advances the yield timer).
         time_horizon: ORCA's agent time horizon (the conflict test's).
         on: Rule switches.
@@ -140,7 +188,15 @@ def plan_preferences(
         rel = relations(rel_pos, neighbor_vel, velocity, direction, combined, time_horizon, c)
         overtaken_by = np.zeros(m, dtype=np.bool_)
         if on.overtaking:
-            overtaken_by = overtakers(rel, rel_pos, neighbor_vel, velocity, direction, c)
+            overtaken_by = overtakers(
+                rel,
+                rel_pos,
+                neighbor_vel,
+                velocity,
+                direction,
+                math.hypot(pref0s[i, 0], pref0s[i, 1]),
+                c,
+            )
         shares[i, :m] = responsibilities(rel, overtaken_by, on, c)
         if timers[i, 1] > 0.0:
             timers[i, 1] -= dt
@@ -148,7 +204,7 @@ def plan_preferences(
         else:
             prefs[i] = shape_preference(
                 pref0s[i], position, velocity, lanes[i, 0:2], goal, direction, rel, rel_pos,
-                neighbor_vel, combined, overtaken_by, time_horizon, on, c,
+                neighbor_vel, combined, overtaken_by, radii[i], walls, time_horizon, on, c,
             )  # fmt: skip
         directions[i] = direction
     return prefs, shares, directions
@@ -304,10 +360,13 @@ def corca_velocities(
     """
     neighbor_dist, max_neighbors, time_horizon, time_horizon_obst = orca
     neighbors = neighbors.copy()
-    neighbors[:, :, 4] += c.robot_clearance_m
+    for i in range(neighbors.shape[0]):
+        for j in range(counts[i]):
+            if math.hypot(neighbors[i, j, 2], neighbors[i, j, 3]) >= c.moving_mps:
+                neighbors[i, j, 4] += c.robot_clearance_m
     prefs, shares, directions = plan_preferences(
-        positions, velocities, goals, headings, pref0s, max_speeds, neighbors, counts, radii, dt,
-        time_horizon, on, c, lanes, has_lane, timers, yield_dirs,
+        positions, velocities, goals, headings, pref0s, max_speeds, neighbors, counts, radii, walls,
+        dt, time_horizon, on, c, lanes, has_lane, timers, yield_dirs,
     )  # fmt: skip
     new = np.empty((positions.shape[0], 2))
     for i in range(positions.shape[0]):

@@ -19,7 +19,9 @@ Definitions (thresholds in :class:`~corca_env.policies.corca.params.RuleThreshol
 * **overtake target**: ahead, same direction or standing, ``slower_mps`` below the own preferred
   speed along ``e``, closer than ``overtake_range_m`` and laterally within the combined radius
   plus ``overtake_clearance_m``. **overtaker**: behind, same direction, ``slower_mps`` faster
-  along ``e`` than oneself, closer than ``overtake_range_m``.
+  along ``e`` than oneself, taken as the faster of the own speed along ``e`` and the own
+  preferred speed (a robot held up by a third one is not overtaken by its peers queueing behind
+  it), closer than ``overtake_range_m``.
 
 The functions take the thresholds as :class:`RuleConstants` (angles as radians and cosines),
 made once by :func:`constants`, so that the per-step team kernel and the tests call the very same
@@ -236,11 +238,12 @@ def overtakers(
     neighbor_vel: np.ndarray,
     own_vel: np.ndarray,
     direction: np.ndarray,
+    pref_speed: float,
     c: RuleConstants,
 ) -> np.ndarray:
     """Faster robots behind, moving the same way, closer than ``overtake_range_m``."""
     ex, ey = direction[0], direction[1]
-    own_along = own_vel[0] * ex + own_vel[1] * ey
+    own_along = max(own_vel[0] * ex + own_vel[1] * ey, pref_speed)
     out = np.zeros(rel_pos.shape[0], dtype=np.bool_)
     for j in range(rel_pos.shape[0]):
         faster = neighbor_vel[j, 0] * ex + neighbor_vel[j, 1] * ey >= own_along + c.slower_mps
