@@ -33,17 +33,27 @@ class RandomArenaParams:
         require(self.clearance_m >= 0, "scenario.params.clearance_m", self.clearance_m, ">= 0")
 
 
+RESTARTS = 20
+"""Fresh starts of :func:`_draw_separated` before a layout is declared infeasible."""
+
+
 def _draw_separated(
     count: int, half: float, min_gap: float, rng: np.random.Generator, label: str
 ) -> np.ndarray:
-    """Rejection-sample ``count`` points in ``[-half, half]^2`` at least ``min_gap`` apart."""
-    points = np.empty((0, 2))
-    for _ in range(1000 * count):
-        candidate = rng.uniform(-half, half, 2)
-        if len(points) == 0 or np.min(np.hypot(*(points - candidate).T)) >= min_gap:
-            points = np.vstack((points, candidate))
-            if len(points) == count:
-                return points
+    """Rejection-sample ``count`` points in ``[-half, half]^2`` at least ``min_gap`` apart.
+
+    Points are added one by one; when the first ones leave no room for the rest (about one
+    draw in 1,500 for the default arena), the draw starts over from the same generator, up to
+    ``RESTARTS`` times, so that a feasible layout never fails by bad luck.
+    """
+    for _ in range(RESTARTS):
+        points = np.empty((0, 2))
+        for _ in range(1000 * count):
+            candidate = rng.uniform(-half, half, 2)
+            if len(points) == 0 or np.min(np.hypot(*(points - candidate).T)) >= min_gap:
+                points = np.vstack((points, candidate))
+                if len(points) == count:
+                    return points
     raise ConfigError(
         f"random_arena: cannot place {count} {label}s {min_gap:.2f} m apart in a "
         f"{2 * half:.2f} m square: enlarge scenario.params.side_m or lower num_robots"

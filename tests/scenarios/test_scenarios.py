@@ -81,3 +81,13 @@ def test_random_arena_leaves_room_between_parked_robots(seed: int) -> None:
     gaps = np.hypot(*(starts[:, None] - starts[None]).transpose(2, 0, 1))
     np.fill_diagonal(gaps, np.inf)
     assert gaps.min() >= 2 * RADIUS + 0.3 - 1e-12
+
+
+@pytest.mark.parametrize("seed", [827, 1317])  # the first goal draw of these seeds jams
+def test_random_arena_draw_starts_over_when_its_first_points_leave_no_room(seed: int) -> None:
+    assert _spec("random_arena", seed=seed).waypoints.shape == (8, 1, 2)
+
+
+def test_infeasible_random_arena_names_the_field() -> None:
+    with pytest.raises(ConfigError, match=r"scenario\.params\.side_m"):
+        _spec("random_arena", side_m=3.0)
