@@ -362,8 +362,7 @@ def corca_velocities(
     neighbors = neighbors.copy()
     for i in range(neighbors.shape[0]):
         for j in range(counts[i]):
-            if math.hypot(neighbors[i, j, 2], neighbors[i, j, 3]) >= c.moving_mps:
-                neighbors[i, j, 4] += c.robot_clearance_m
+            neighbors[i, j, 4] += c.robot_clearance_m
     prefs, shares, directions = plan_preferences(
         positions, velocities, goals, headings, pref0s, max_speeds, neighbors, counts, radii, walls,
         dt, time_horizon, on, c, lanes, has_lane, timers, yield_dirs,
