@@ -12,6 +12,7 @@ orca:                         # the ORCA core, as configs/policies/orca.yaml
   slowdown_dist_m: 1.0
   perturbation_mps: 0.0       # no random nudge: it does not break symmetric deadlocks (notes item 1)
   diff_extra_radius_m: null
+  route_around_walls: false   # true: steer around known wall ends when a wall hides the goal
 
 rules:                        # each rule can be switched off alone
   right_priority: true        # give way (larger share) to a conflicting crossing robot on the right
@@ -32,7 +33,7 @@ thresholds:
   behind_deg: 30.0            # "behind": bearing within this of 180 deg
   overtake_range_m: 3.0
   overtake_clearance_m: 0.2   # lane change done once the lateral gap exceeds radii + this
-  overtake_angle_deg: 20.0    # rightward rotation of the overtaker's preference
+  overtake_angle_deg: 30.0    # the overtaker heads this far off its direction, to its passing side
   lane_offset_m: 0.3
   lane_lookahead_m: 1.5
   lane_range_m: 3.0

@@ -11,3 +11,4 @@ max_speed: null           # m/s, null = the robot's own speed limit
 slowdown_dist_m: 1.0      # m, preferred speed falls linearly to 0 inside this goal distance
 perturbation_mps: 0.0     # m/s, RVO2-examples symmetry-breaking nudge; 0 = off, seeded when on
 diff_extra_radius_m: null # m, extra radius on diff drive; null = drive.tracking_error_bound
+route_around_walls: false # true: steer around known wall ends when a wall hides the goal

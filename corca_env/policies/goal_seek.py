@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike
 
 from corca_env.data_types import RobotObservation
 from corca_env.policies.drive import velocity_to_action
+from corca_env.policies.routing import route_targets
 
 
 def preferred_velocity(
@@ -59,6 +60,65 @@ def _preferred(
             speed = max_speeds[i]
             if dist < slowdown_dist_m:
                 speed = max_speeds[i] * dist / max(slowdown_dist_m, 1e-300)
+            out[i, 0], out[i, 1] = dx * (speed / dist), dy * (speed / dist)
+    return out
+
+
+def routed_velocities(
+    positions: np.ndarray,
+    goals: np.ndarray,
+    max_speeds: np.ndarray,
+    slowdown_dist_m: float,
+    walls: np.ndarray,
+    walls_near: np.ndarray,
+    offsets: np.ndarray,
+    clearances: np.ndarray,
+) -> np.ndarray:
+    """:func:`preferred_velocities` steered around known wall ends (:mod:`.routing`).
+
+    Towards each robot's route target; the slow-down uses the length of the route. Where the
+    goal is in view this is exactly :func:`preferred_velocities`.
+
+    Args:
+        positions: ``(n, 2)``.
+        goals: ``(n, 2)``.
+        max_speeds: ``(n,)``.
+        slowdown_dist_m: As in :func:`preferred_velocity`.
+        walls: ``(W, 2, 2)`` the known wall map.
+        walls_near: ``(n, W)`` bool, the walls each robot knows of.
+        offsets: ``(n,)`` route node distance beyond wall ends.
+        clearances: ``(n,)`` wall distance of a segment in view.
+    """
+    positions = np.ascontiguousarray(positions, dtype=np.float64)
+    targets, lengths = route_targets(
+        positions,
+        np.ascontiguousarray(goals, dtype=np.float64),
+        np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4),
+        np.ascontiguousarray(walls_near, dtype=np.bool_),
+        np.ascontiguousarray(offsets, dtype=np.float64),
+        np.ascontiguousarray(clearances, dtype=np.float64),
+    )
+    speeds = np.ascontiguousarray(max_speeds, dtype=np.float64)
+    return np.asarray(_toward(positions, targets, lengths, speeds, float(slowdown_dist_m)))
+
+
+@njit(cache=True)
+def _toward(
+    positions: np.ndarray,
+    targets: np.ndarray,
+    lengths: np.ndarray,
+    max_speeds: np.ndarray,
+    slowdown_dist_m: float,
+) -> np.ndarray:
+    """Velocities towards ``targets``, slowing over the remaining route ``lengths``."""
+    out = np.zeros((positions.shape[0], 2))
+    for i in range(positions.shape[0]):
+        dx, dy = targets[i, 0] - positions[i, 0], targets[i, 1] - positions[i, 1]
+        dist = math.hypot(dx, dy)
+        if dist > 0.0:
+            speed = max_speeds[i]
+            if lengths[i] < slowdown_dist_m:
+                speed = max_speeds[i] * lengths[i] / max(slowdown_dist_m, 1e-300)
             out[i, 0], out[i, 1] = dx * (speed / dist), dy * (speed / dist)
     return out
 

@@ -19,6 +19,7 @@ class CorridorHeadonParams:
         width_m: Corridor width (default: two bounding-disc diameters plus a little).
         length_m: Corridor length between its closed ends.
         row_spacing_m: Distance between successive rows of a group.
+        jitter_m: Seeded uniform jitter of each start coordinate (0 = the same case every seed).
         duration_s: Episode length.
     """
 
@@ -26,6 +27,7 @@ class CorridorHeadonParams:
     width_m: float = 2.0
     length_m: float = 10.0
     row_spacing_m: float = 1.0
+    jitter_m: float = 0.05
     duration_s: float = 90.0
 
     def __post_init__(self) -> None:
@@ -38,6 +40,7 @@ class CorridorHeadonParams:
         require_positive(
             self, "scenario.params.", "width_m", "length_m", "row_spacing_m", "duration_s"
         )
+        require(self.jitter_m >= 0, "scenario.params.jitter_m", self.jitter_m, ">= 0")
 
 
 def build_headon(
@@ -54,6 +57,7 @@ def build_headon(
     right = np.column_stack((x, -lane))
     starts_xy = np.concatenate((left, right))
     goals = np.concatenate((right * [1, -1], left * [1, -1]))
+    starts_xy = starts_xy + rng.uniform(-params.jitter_m, params.jitter_m, starts_xy.shape)
     headings = np.concatenate((np.zeros(per_side), np.full(per_side, np.pi)))
     half_l, half_w = params.length_m / 2, params.width_m / 2
     return ScenarioSpec(
@@ -80,6 +84,7 @@ class OvertakingParams:
             At 3.0 m no fast robot's ORCA disc fits beside a robot parked on the centreline.
         spacing_m: Gap between successive robots in the start column.
         slow_speed_mps: Speed cap of the slow robots (the fast ones use the robot limit).
+        jitter_m: Seeded uniform jitter of each start coordinate (0 = the same case every seed).
         duration_s: Episode length.
     """
 
@@ -87,6 +92,7 @@ class OvertakingParams:
     width_m: float = 3.7
     spacing_m: float = 1.5
     slow_speed_mps: float = 0.3
+    jitter_m: float = 0.05
     duration_s: float = 120.0
 
     def __post_init__(self) -> None:
@@ -94,6 +100,7 @@ class OvertakingParams:
         require_positive(
             self, "scenario.params.", "width_m", "spacing_m", "slow_speed_mps", "duration_s"
         )
+        require(self.jitter_m >= 0, "scenario.params.jitter_m", self.jitter_m, ">= 0")
 
 
 def build_overtaking(
@@ -106,10 +113,12 @@ def build_overtaking(
     start_x = -length / 2 + robot_radius_m + 0.5 + column[::-1]  # robot 0 in front
     goal_x = length / 2 - robot_radius_m - 0.5 - column[::-1]  # robot 0 gets the rearmost goal
     half_w = params.width_m / 2
+    start_xy = np.column_stack((start_x, np.zeros(n)))
+    start_xy += rng.uniform(-params.jitter_m, params.jitter_m, start_xy.shape)
     return ScenarioSpec(
         name="overtaking",
         walls=box_walls(-length / 2, -half_w, length / 2, half_w),
-        starts=np.column_stack((start_x, np.zeros(n), np.zeros(n))),
+        starts=np.column_stack((start_xy, np.zeros(n))),
         waypoints=np.column_stack((goal_x, np.zeros(n)))[:, None, :],
         max_speeds_mps=np.where(np.arange(n) < n // 2, params.slow_speed_mps, np.inf),
         bounds=(-length / 2, -half_w - 0.5, length / 2, half_w + 0.5),

@@ -100,6 +100,7 @@ class DoorwayParams:
         gap_m: Width of the doorway (default admits one bounding disc, not two).
         room_width_m: Extent of each room along x.
         room_height_m: Extent of the rooms along y.
+        jitter_m: Seeded uniform jitter of each start coordinate (0 = the same case every seed).
         duration_s: Episode length.
     """
 
@@ -107,6 +108,7 @@ class DoorwayParams:
     gap_m: float = 1.2
     room_width_m: float = 5.0
     room_height_m: float = 6.0
+    jitter_m: float = 0.05
     duration_s: float = 120.0
 
     def __post_init__(self) -> None:
@@ -123,6 +125,7 @@ class DoorwayParams:
             f"0 < gap_m < room_height_m = {self.room_height_m}",
         )
         require_positive(self, "scenario.params.", "room_width_m", "room_height_m", "duration_s")
+        require(self.jitter_m >= 0, "scenario.params.jitter_m", self.jitter_m, ">= 0")
 
 
 def build_doorway(
@@ -137,8 +140,9 @@ def build_doorway(
     y = np.linspace(-y_span, y_span, cols)[k % cols] if cols > 1 else np.zeros(per_side)
     left = np.column_stack((-x, y))
     right = np.column_stack((x, -y))
+    goals = np.concatenate((left, right)) * [-1, 1]
     starts = np.concatenate((left, right))
-    goals = starts * [-1, 1]
+    starts = starts + rng.uniform(-params.jitter_m, params.jitter_m, starts.shape)
     w, h, g = params.room_width_m, params.room_height_m / 2, params.gap_m / 2
     walls = np.concatenate(
         (box_walls(-w, -h, w, h), np.array([[[0, -h], [0, -g]], [[0, g], [0, h]]], dtype=float))

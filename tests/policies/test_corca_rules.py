@@ -196,25 +196,23 @@ def corridor(half_width: float) -> np.ndarray:
         (0.0, True, -1.0),  # centred, robot behind it on its right: pass on the right
         (-0.3, True, 1.0),  # parked right of centre: only the left leaves room
         (0.0, False, -1.0),  # a moving slow robot: overtaken on its right
+        (0.3, True, -1.0),  # parked left of centre, robot on its right: stays right
     ],
 )
-def test_lane_change_aims_beside_the_target_on_the_side_with_room(
+def test_lane_change_side_is_the_rule_side_unless_only_the_other_has_room(
     parked_y: float, standing: bool, expected_side: float
 ) -> None:
-    from corca_env.policies.corca.planning import passing_velocity
+    from corca_env.policies.corca.planning import passing_side
 
     position, direction = np.array([0.0, -0.1]), np.array([1.0, 0.0])
     rel_pos = np.array([[2.0, parked_y + 0.1]])
     rel = np.zeros((1, 6), dtype=bool)
     rel[0, r.STANDING] = standing
     rel[0, r.SAME_DIRECTION] = not standing
-    combined = np.array([1.0])
-    v = passing_velocity(
-        position, direction, rel, rel_pos, combined, np.array([True]), 0.56, 0.7, corridor(1.85)
+    side = passing_side(
+        position, direction, rel, rel_pos, np.array([1.0]), np.array([True]), 0.56, corridor(1.85)
     )
-    assert np.isclose(np.hypot(*v), 0.7)
-    aim_y = position[1] + v[1] / v[0] * rel_pos[0, 0]  # where the line reaches the target
-    np.testing.assert_allclose(aim_y, parked_y + expected_side * combined[0])
+    assert side == expected_side
 
 
 def test_a_robot_held_up_ahead_is_not_overtaken_by_its_queueing_peer() -> None:

@@ -40,7 +40,7 @@ def scenes(draw: st.DrawFn) -> dict:
 def test_new_velocity_respects_the_speed_limit(scene: dict) -> None:
     v = compute_velocity(**scene)
     assert np.isfinite(v).all()
-    assert np.hypot(*v) <= scene["max_speed"] + 1e-9
+    assert np.hypot(*v) <= scene["max_speed"] * (1 + 1e-8)  # float64 rounding of LP3
 
 
 @settings(max_examples=300, deadline=None)

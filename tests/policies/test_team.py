@@ -5,19 +5,23 @@ import corca_env
 from corca_env.policies.registry import make_policy
 from corca_env.policies.team import PerRobotTeam, make_team
 
+ROUTED_ORCA = {"route_around_walls": True}
+
 
 @pytest.mark.parametrize(
-    ("policy", "scenario", "drive", "finish_mode"),
+    ("policy", "scenario", "drive", "finish_mode", "params"),
     [
-        ("orca", "crossing", "diff", "park"),
-        ("orca", "crossing", "omni", "park"),
-        ("corca", "crossing", "diff", "park"),
-        ("corca", "doorway", "omni", "park"),
-        ("corca", "antipodal_jittered", "diff", "remove"),
+        ("orca", "crossing", "diff", "park", {}),
+        ("orca", "crossing", "omni", "park", {}),
+        ("corca", "crossing", "diff", "park", {}),
+        ("corca", "doorway", "omni", "park", {}),
+        ("corca", "antipodal_jittered", "diff", "remove", {}),
+        ("orca", "doorway", "diff", "park", ROUTED_ORCA),
+        ("corca", "doorway", "diff", "park", {"orca": ROUTED_ORCA}),
     ],
 )
 def test_batched_team_equals_one_instance_per_robot(
-    policy: str, scenario: str, drive: str, finish_mode: str
+    policy: str, scenario: str, drive: str, finish_mode: str, params: dict
 ) -> None:
     envs = [
         corca_env.parallel_env(
@@ -25,7 +29,7 @@ def test_batched_team_equals_one_instance_per_robot(
         )
         for _ in range(2)
     ]
-    teams = [make_team(policy), PerRobotTeam(lambda: make_policy(policy))]
+    teams = [make_team(policy, **params), PerRobotTeam(lambda: make_policy(policy, **params))]
     for env, team in zip(envs, teams, strict=True):
         env.reset(seed=3)
         team.reset(dict.fromkeys(env.agents))

@@ -52,7 +52,8 @@ class RuleThresholds:
         overtake_range_m: Overtaking is considered for robots closer than this (centres).
         overtake_clearance_m: The overtaker keeps changing lane until the slower robot's lateral
             offset exceeds the combined ORCA radius plus this.
-        overtake_angle_deg: Rightward rotation of the overtaker's preferred velocity.
+        overtake_angle_deg: The overtaker heads this far off its direction of travel, to the passing
+            side.
         lane_offset_m: Keep-left lane, metres left of the line from where the goal was taken to it.
         lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
         lane_range_m: The lane is used while a robot that is not moving the same way is closer.
@@ -79,7 +80,7 @@ class RuleThresholds:
     behind_deg: float = 30.0
     overtake_range_m: float = 3.0
     overtake_clearance_m: float = 0.2
-    overtake_angle_deg: float = 20.0
+    overtake_angle_deg: float = 30.0
     lane_offset_m: float = 0.3
     lane_lookahead_m: float = 1.5
     lane_range_m: float = 3.0

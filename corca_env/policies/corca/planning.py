@@ -33,7 +33,7 @@ from corca_env.policies.orca.velocity import compute_new_velocity
 
 
 @njit(cache=True)
-def passing_velocity(
+def passing_side(
     position: np.ndarray,
     direction: np.ndarray,
     rel: np.ndarray,
@@ -41,17 +41,15 @@ def passing_velocity(
     combined: np.ndarray,
     passing: np.ndarray,
     radius: float,
-    speed: float,
     walls: np.ndarray,
-) -> np.ndarray:
-    """Preferred velocity of a lane change past the nearest overtake target.
+) -> float:
+    """Side of the lane change past the nearest overtake target: -1 right, +1 left.
 
-    It aims at the point beside the target where the two ORCA discs would just touch. A moving
-    target is passed on its right, as left-hand traffic overtakes; a standing one is an obstacle
-    and is passed on the side the robot already is on. Either way the other side is taken when
-    only it leaves the room a passing disc needs against the known walls (``combined +
-    radius`` from the target's centre), so a robot parked off-centre in a corridor is passed
-    where it can be passed at all.
+    A moving target is passed on its right, as left-hand traffic overtakes; a standing one is an
+    obstacle and is passed on the side the robot already is on. Either way the other side is
+    taken when only it leaves the room a passing disc needs against the known walls
+    (``combined + radius`` from the target's centre), so a robot parked off-centre in a corridor
+    is passed where it can be passed at all.
     """
     nearest, nearest_dist = -1, np.inf
     for j in range(rel_pos.shape[0]):
@@ -66,8 +64,7 @@ def passing_velocity(
     room = free_distance(target, side * left, walls, need)
     if room < need <= free_distance(target, -side * left, walls, need):
         side = -side
-    aim = target + side * combined[nearest] * left
-    return unit(aim - position) * speed
+    return side
 
 
 @njit(cache=True)
@@ -107,9 +104,8 @@ def shape_preference(
     if on.overtaking:
         passing = overtake_targets(rel, rel_pos, neighbor_vel, direction, speed, combined, c)
         if passing.any():
-            pref = passing_velocity(
-                position, direction, rel, rel_pos, combined, passing, radius, speed, walls
-            )
+            side = passing_side(position, direction, rel, rel_pos, combined, passing, radius, walls)
+            pref = rotate(direction, side * c.overtake_angle_rad) * speed
         if overtaken:
             own = max(math.hypot(velocity[0], velocity[1]), c.moving_mps)
             pref = pref * min(1.0, own / max(speed, 1e-12))

@@ -11,9 +11,8 @@ from corca_env.policies.corca.params import CorcaParams
 from corca_env.policies.corca.planning import corca_velocities
 from corca_env.policies.corca.rules import constants, flags
 from corca_env.policies.drive import velocities_to_actions, velocity_to_action
-from corca_env.policies.goal_seek import preferred_velocities
 from corca_env.policies.orca.lines import WallCache
-from corca_env.policies.orca.policy import planning_radius
+from corca_env.policies.orca.policy import planning_radius, seek_velocities
 
 
 class CorcaController:
@@ -64,6 +63,7 @@ class CorcaController:
         drive: str,
         dt_s: float,
         rows: np.ndarray | None = None,
+        walls_near: np.ndarray | None = None,
     ) -> np.ndarray:
         """New world-frame velocities ``(n, 2)`` (before drive tracking), row ``i`` for robot ``i``.
 
@@ -82,6 +82,8 @@ class CorcaController:
             dt_s: Control step.
             rows: Which rule-state rows the inputs' rows are (``None``: all, in order), for
                 teams whose robots leave during the episode.
+            walls_near: ``(n, m)`` bool, the walls each robot knows of (``None``: all), for the
+                route to the goal.
         """
         state = (self.lanes, self.has_lane, self.timers, self.yield_dirs)
         if rows is not None:
@@ -90,7 +92,7 @@ class CorcaController:
         o = self.params.orca
         max_speeds = max_speeds_mps if o.max_speed is None else np.full(len(positions), o.max_speed)
         radii = planning_radius(o, radii_m, max_speeds, drive, dt_s)
-        pref0s = preferred_velocities(positions, goals, max_speeds, o.slowdown_dist_m)
+        pref0s = seek_velocities(o, positions, goals, max_speeds, radii, radii_m, walls, walls_near)
         obstacles = self._walls.get(walls)
         segments = np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4)
         new = corca_velocities(
@@ -195,7 +197,7 @@ class CorcaBatchPolicy:
         velocities = self._controller.velocities(
             batch.positions_world, batch.velocities_world, batch.goals_world, batch.headings_rad,
             batch.at_goal, batch.neighbors, batch.neighbor_counts, batch.walls, batch.radii_m,
-            batch.max_speeds_mps, batch.drive, batch.dt_s, rows,
+            batch.max_speeds_mps, batch.drive, batch.dt_s, rows, batch.walls_near,
         )  # fmt: skip
         return velocities_to_actions(
             velocities,

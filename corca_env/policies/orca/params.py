@@ -31,6 +31,10 @@ class OrcaParams:
         diff_extra_radius_m: Extra ORCA radius on ``diff`` drive covering the tracking error of
             the (v, w) controller; ``None`` derives it with
             :func:`corca_env.policies.drive.tracking_error_bound`.
+        route_around_walls: Steer for the goal along a route around the known wall ends when a
+            wall hides it (:mod:`corca_env.policies.routing`; RVO2's obstacle example steers by a
+            roadmap for the same reason); off: always straight at the goal. Where the goal is in
+            view, as everywhere in a convex room, both are the same.
     """
 
     neighbor_dist: float = 5.0
@@ -43,6 +47,7 @@ class OrcaParams:
     slowdown_dist_m: float = 1.0
     perturbation_mps: float = 0.0
     diff_extra_radius_m: float | None = None
+    route_around_walls: bool = False
 
     def __post_init__(self) -> None:
         positive = ("neighbor_dist", "time_horizon", "time_horizon_obst")

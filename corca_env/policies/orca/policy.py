@@ -13,7 +13,7 @@ from corca_env.policies.drive import (
     velocities_to_actions,
     velocity_to_action,
 )
-from corca_env.policies.goal_seek import preferred_velocities, preferred_velocity
+from corca_env.policies.goal_seek import preferred_velocities, routed_velocities
 from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.params import OrcaParams
 from corca_env.policies.orca.velocity import compute_new_velocities, compute_velocity
@@ -29,6 +29,39 @@ def planning_radius(
         extra = params.diff_extra_radius_m
         radius = radius + (tracking_error_bound(max_speeds, dt_s) if extra is None else extra)
     return np.asarray(radius)
+
+
+def seek_velocities(
+    params: OrcaParams,
+    positions: np.ndarray,
+    goals: np.ndarray,
+    max_speeds: np.ndarray,
+    planning_radii: np.ndarray,
+    radii_m: np.ndarray,
+    walls: np.ndarray,
+    walls_near: np.ndarray | None = None,
+) -> np.ndarray:
+    """Goal-seeking preferred velocities ``(n, 2)``, routed around wall ends when switched on.
+
+    Route nodes lie one ORCA radius beyond the wall ends; a segment is in view when it keeps
+    the robot's own radius from the walls (:mod:`corca_env.policies.routing`).
+
+    Args:
+        params: ORCA settings (``slowdown_dist_m``, ``route_around_walls``).
+        positions: ``(n, 2)``.
+        goals: ``(n, 2)``.
+        max_speeds: ``(n,)`` cruise speeds.
+        planning_radii: ``(n,)`` ORCA radii.
+        radii_m: ``(n,)`` robot radii.
+        walls: ``(W, 2, 2)`` known walls.
+        walls_near: ``(n, W)`` bool, the walls each robot knows of (``None``: all).
+    """
+    if not params.route_around_walls or len(walls) == 0:
+        return preferred_velocities(positions, goals, max_speeds, params.slowdown_dist_m)
+    near = np.ones((len(positions), len(walls)), dtype=bool) if walls_near is None else walls_near
+    return routed_velocities(
+        positions, goals, max_speeds, params.slowdown_dist_m, walls, near, planning_radii, radii_m
+    )
 
 
 class OrcaPolicy:
@@ -104,8 +137,17 @@ class OrcaPolicy:
         """Preferred velocity: full speed to the goal, slowing inside ``slowdown_dist_m``."""
         p = self.params
         max_speed = p.max_speed if p.max_speed is not None else observation.max_speed_mps
-        position = np.asarray(observation.position_world, dtype=np.float64)
-        pref = preferred_velocity(position, observation.goal_world, max_speed, p.slowdown_dist_m)
+        radius = np.array([observation.radius_m])
+        speeds = np.array([max_speed])
+        pref = seek_velocities(
+            p,
+            np.asarray(observation.position_world, dtype=np.float64).reshape(1, 2),
+            np.asarray(observation.goal_world, dtype=np.float64).reshape(1, 2),
+            speeds,
+            planning_radius(p, radius, speeds, observation.drive, observation.dt_s),
+            radius,
+            observation.walls,
+        )[0]
         if p.perturbation_mps > 0.0:
             angle = self._rng.uniform(0.0, 2.0 * math.pi)
             pref += self._rng.uniform(0.0, p.perturbation_mps) * np.array(
@@ -145,15 +187,16 @@ class OrcaBatchPolicy:
         p = self.params
         n = len(batch.agents)
         max_speeds = np.full(n, p.max_speed) if p.max_speed is not None else batch.max_speeds_mps
+        radii = planning_radius(p, batch.radii_m, max_speeds, batch.drive, batch.dt_s)
         if p.perturbation_mps > 0.0:
             pref = np.stack(
                 [self._singles[a].goal_velocity(batch.row(i)) for i, a in enumerate(batch.agents)]
             )
         else:
-            pref = preferred_velocities(
-                batch.positions_world, batch.goals_world, max_speeds, p.slowdown_dist_m
-            )
-        radii = planning_radius(p, batch.radii_m, max_speeds, batch.drive, batch.dt_s)
+            pref = seek_velocities(
+                p, batch.positions_world, batch.goals_world, max_speeds, radii, batch.radii_m,
+                batch.walls, batch.walls_near,
+            )  # fmt: skip
         states = np.column_stack(
             (batch.positions_world, batch.velocities_world, pref, radii, max_speeds)
         )
