@@ -1,9 +1,10 @@
 """C-ORCA against ORCA on the same seeds, and an ablation with each rule switched off in turn.
 
 Usage: ``python benchmarks/corca_study.py [--seeds 50] [--ablation-seeds 10] [--workers 2]
-[--drive diff] [--noisy]``. Every episode is :func:`corca_env.evaluation.rollout.run_episode`
-of one registered scenario with policy ``orca`` or ``corca`` (default env: ``diff`` drive, exact
-perception; ``--noisy`` adds 0.02 m / 0.02 m/s perception noise). Tables: per scenario the sum
+[--drive diff] [--noisy] [--route]``. Every episode is
+:func:`corca_env.evaluation.rollout.run_episode` of one registered scenario with policy ``orca``
+or ``corca`` (default env: ``diff`` drive, exact perception; ``--noisy`` adds 0.02 m / 0.02 m/s
+perception noise; ``--route`` switches on route guidance for both). Tables: per scenario the sum
 of deadlocks and robot-robot contacts, the mean success rate and mean speed over the seeds, and
 C-ORCA's speed over ORCA's; then the ablation (deadlocks / mean success per variant).
 """
@@ -31,17 +32,22 @@ RULES = ("right_priority", "keep_left", "overtaking", "left_turn", "deadlock_rec
 NOISE = {"position_noise_std_m": 0.02, "velocity_noise_std_mps": 0.02}
 
 
-def variants() -> dict[str, tuple[str, dict[str, Any]]]:
+def variants(orca: dict[str, Any] | None = None) -> dict[str, tuple[str, dict[str, Any]]]:
     """Label -> (policy, params): ORCA, C-ORCA, C-ORCA with each rule toggled, with none.
 
     ``-rule`` switches off a rule that is on by default, ``+rule`` switches on one that is off.
+    ``orca`` overrides the ORCA settings of every variant (C-ORCA's ``orca`` block).
     """
+    orca = orca or {}
     defaults = RuleSwitches()
-    table: dict[str, tuple[str, dict[str, Any]]] = {"orca": ("orca", {}), "corca": ("corca", {})}
+    table: dict[str, tuple[str, dict[str, Any]]] = {
+        "orca": ("orca", dict(orca)),
+        "corca": ("corca", {"orca": orca}),
+    }
     for rule in RULES:
         on = getattr(defaults, rule)
-        table[f"{'-' if on else '+'}{rule}"] = ("corca", {"rules": {rule: not on}})
-    table["-all"] = ("corca", {"rules": dict.fromkeys(RULES, False)})
+        table[f"{'-' if on else '+'}{rule}"] = ("corca", {"orca": orca, "rules": {rule: not on}})
+    table["-all"] = ("corca", {"orca": orca, "rules": dict.fromkeys(RULES, False)})
     return table
 
 
@@ -50,9 +56,11 @@ def run(task: EpisodeTask) -> dict[str, Any]:
     return run_episode(task)
 
 
-def tasks(labels: list[str], seeds: int, env: dict[str, Any]) -> list[EpisodeTask]:
+def tasks(
+    labels: list[str], seeds: int, env: dict[str, Any], orca: dict[str, Any] | None = None
+) -> list[EpisodeTask]:
     """Every (variant, scenario, seed) episode; seed ``k`` is the same for every variant."""
-    table = variants()
+    table = variants(orca)
     return [
         EpisodeTask(scenario, table[label][0], table[label][1], label, k, k, env=env)
         for label in labels
@@ -122,19 +130,24 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--drive", choices=("diff", "omni"), default="diff")
     parser.add_argument("--noisy", action="store_true", help="0.02 m / 0.02 m/s perception noise")
+    parser.add_argument(
+        "--route", action="store_true", help="both policies with orca.route_around_walls on"
+    )
     args = parser.parse_args()
+    orca = {"route_around_walls": True} if args.route else {}
     env: dict[str, Any] = {"robot": {"drive": args.drive}}
     if args.noisy:
         env["perception"] = NOISE
     ablation = [label for label in variants() if label not in ("orca",)]
-    jobs = tasks(["orca", "corca"], args.seeds, env)
+    jobs = tasks(["orca", "corca"], args.seeds, env, orca)
     if args.ablation_seeds:
-        jobs += tasks([a for a in ablation if a != "corca"], args.ablation_seeds, env)
+        jobs += tasks([a for a in ablation if a != "corca"], args.ablation_seeds, env, orca)
     with Pool(args.workers) as pool:
         results = pool.map(run, jobs, chunksize=1)
     stats = aggregate(results)
     noise = "noisy" if args.noisy else "exact"
-    print(f"drive={args.drive}, perception={noise}, seeds 0..{args.seeds - 1}")
+    route = ", routed around wall ends" if args.route else ""
+    print(f"drive={args.drive}, perception={noise}{route}, seeds 0..{args.seeds - 1}")
     print(main_table(stats))
     if args.ablation_seeds:
         print(f"\nablation, seeds 0..{args.ablation_seeds - 1} (orca, corca: first seeds of above)")

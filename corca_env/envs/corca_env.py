@@ -192,7 +192,9 @@ class CorcaParallelEnv(ParallelEnv):
             self.spec.walls, self.spec.starts, self.spec.max_speeds_mps, config.robot, config.sim
         )
         self._wall_rows = self.spec.walls.reshape(-1, 4)
-        self._radii = np.full(n, config.robot.radius_m)
+        self._radius_m = config.robot.radius_m
+        self._sense_cutoff_m = max(config.perception.range_m, self._sonar.reach_m + self._radius_m)
+        self._radii = np.full(n, self._radius_m)
         self._max_steps = config.max_cycles or steps_for(
             config.duration_s or self.spec.duration_s, config.sim.dt_s
         )
@@ -202,6 +204,7 @@ class CorcaParallelEnv(ParallelEnv):
         self._parked = np.zeros(n, dtype=bool)
         self._goals_reached = np.zeros(n, dtype=np.int64)
         self._step_count = 0
+        self._snapshot()
         self._distances = self._goal_distances()
         self.agents = list(self.possible_agents)
         self._live = set(self.agents)
@@ -291,6 +294,7 @@ class CorcaParallelEnv(ParallelEnv):
         acted = self._live_mask.copy()
         commands[self._parked | ~self._active] = 0.0
         events = self._world.step(commands)
+        self._snapshot()
         n = self.num_robots
         contacts = np.zeros(n, dtype=np.int64)
         robot_contacts = wall_contacts = 0
@@ -314,9 +318,9 @@ class CorcaParallelEnv(ParallelEnv):
         at_goal = self._parked.copy()
         record = StepRecord(
             time_s=time_s,
-            positions_world=self._world.poses[:, :2],
-            velocities_world=self._world.velocities,
-            turn_rates_radps=self._world.turn_rates,
+            positions_world=self._poses[:, :2],
+            velocities_world=self._velocities,
+            turn_rates_radps=self._turn_rates,
             goals_world=self._goals.copy(),
             at_goal=at_goal,
             active=self._active.copy(),
@@ -333,9 +337,10 @@ class CorcaParallelEnv(ParallelEnv):
         terms *= self._reward_weights
         terms[~acted] = 0.0
         terminated = self._terminated(arrived) & acted
-        truncated = np.full(n, self._step_count >= self._max_steps) & acted & ~terminated
+        out_of_time = self._step_count >= self._max_steps
+        truncated = acted & ~terminated if out_of_time else np.zeros(n, dtype=bool)
         self._sense()
-        if truncated.any() or terminated.any():
+        if out_of_time or terminated.any():
             live = list(self.agents)
             self.agents = [a for a in live if acted[self._agent_index[a]] and not (
                 terminated[self._agent_index[a]] or truncated[self._agent_index[a]]
@@ -442,24 +447,27 @@ class CorcaParallelEnv(ParallelEnv):
         self._world.disable(robot)
 
     def _goal_distances(self) -> np.ndarray:
-        delta = self._goals - self._world.poses[:, :2]
+        delta = self._goals - self._poses[:, :2]
         return np.asarray(np.hypot(delta[:, 0], delta[:, 1]))
 
     # ------------------------------------------------------------------ sensing
-    def _sense(self) -> None:
-        """Snapshot the world and compute sonar and perceived neighbours for every robot."""
+    def _snapshot(self) -> None:
+        """Copy the world's poses, velocities and turn rates once per step, for all readers."""
         world = self._world
-        poses = world.poses
-        visible = self._active
-        self._poses = poses
+        self._poses = world.poses
         self._velocities = world.velocities
         self._turn_rates = world.turn_rates
-        reach = self.config.robot.radius_m
-        cutoff = max(self.config.perception.range_m, self._sonar.reach_m + reach)
-        near = near_pairs(poses[:, :2], visible, cutoff)
+
+    def _sense(self) -> None:
+        """Sonar and perceived neighbours for every robot, from the step's snapshot."""
+        world = self._world
+        poses = self._poses
+        visible = self._active
+        near = near_pairs(poses[:, :2], visible, self._sense_cutoff_m)
         self._sonar_m = self._sonar.scan(
-            poses, near[0], near[1], self._wall_rows, self._corners, reach, self._sensor_rng
-        )
+            poses, near[0], near[1], self._wall_rows, self._corners, self._radius_m,
+            self._sensor_rng,
+        )  # fmt: skip
         self._neighbors: PerceivedNeighbors = self._perception.perceive(
             poses[:, :2], self._velocities, self._radii, near, self.spec.walls, self._sensor_rng
         )

@@ -91,34 +91,36 @@ class CopyRunner:
         rewards = step.rewards.astype(np.float32)
         self._returns += step.rewards
         self._lengths += step.acted
-        infos: list[dict[str, Any]] = [{} for _ in range(n)]
-        terms = step.reward_terms.tolist()
-        flags = zip(
-            step.halted.tolist(), step.in_deadlock.tolist(), step.collided.tolist(),
-            step.at_goal.tolist(), step.goals_reached.tolist(), strict=True,
+        acted = step.acted.tolist()
+        rows = zip(
+            acted, step.reward_terms.tolist(), step.halted.tolist(), step.in_deadlock.tolist(),
+            step.collided.tolist(), step.at_goal.tolist(), step.goals_reached.tolist(),
+            step.truncated.tolist(), strict=True,
         )  # fmt: skip
-        for i, (halted, in_deadlock, collided, at_goal, reached) in enumerate(flags):
-            if not step.acted[i]:
-                continue
-            info: dict[str, Any] = {
-                "reward_terms": dict(zip(REWARD_TERMS, terms[i], strict=True)),
+        infos: list[dict[str, Any]] = [
+            {
+                "reward_terms": dict(zip(REWARD_TERMS, terms, strict=True)),
                 "halted": halted,
                 "in_deadlock": in_deadlock,
                 "collided": collided,
                 "at_goal": at_goal,
                 "goals_reached": reached,
-                "TimeLimit.truncated": bool(step.truncated[i]),
+                "TimeLimit.truncated": truncated,
             }
-            if dones[i]:
-                info["terminal_observation"] = step.observations[i]
-                info["episode"] = self._episode_stats(i)
-                if self._episodic:
-                    info["is_success"] = at_goal
-            infos[i] = info
+            if live
+            else {}
+            for live, terms, halted, in_deadlock, collided, at_goal, reached, truncated in rows
+        ]
+        for i in np.flatnonzero(dones).tolist():
+            info = infos[i]
+            info["terminal_observation"] = step.observations[i]
+            info["episode"] = self._episode_stats(i)
+            if self._episodic:
+                info["is_success"] = info["at_goal"]
         if not env.agents:
             summary = env.episode_summary()
             for i in range(n):
-                if step.acted[i]:
+                if acted[i]:
                     infos[i]["episode_summary"] = summary
                 else:
                     dones[i] = True
