@@ -25,14 +25,14 @@ default:
   eval: {every_steps: 0, episodes: 2, seed: 10000}
 
 # The shipped baseline (models/ppo_baseline): copy 0 runs random rooms, copy 1 the walled
-# crossing (walls nearby); robots park on arrival; sonar + the 4 nearest perceived neighbours.
-# corridor_headon, antipodal_jittered and roaming stay unseen for evaluation.
+# crossing (walls nearby), copy 2 the 2 m head-on corridor; robots park on arrival; sonar + the
+# 4 nearest perceived neighbours. antipodal_jittered and roaming stay unseen for evaluation.
 random_arena:
-  total_timesteps: 2000000
-  n_envs: 2
-  mix: [crossing]
+  total_timesteps: 3000000
+  n_envs: 3
+  mix: [crossing, corridor_headon]
   checkpoint_every: 1000000
   observation: {neighbors: 4, frame_stack: 1}
-  reward: {progress: 1.0, arrival: 10.0, collision: -10.0, time: -0.01, halt: -0.05}
+  reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05}
   ppo: {n_epochs: 10}
   eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}

@@ -1,6 +1,7 @@
 scenario: random_arena
 mix:
 - crossing
+- corridor_headon
 scenario_params: {}
 env: {}
 observation:
@@ -9,12 +10,12 @@ observation:
 reward:
   progress: 1.0
   arrival: 10.0
-  collision: -10.0
+  collision: -20.0
   time: -0.01
   halt: -0.05
 seed: 0
-total_timesteps: 2000000
-n_envs: 2
+total_timesteps: 3000000
+n_envs: 3
 subprocess: false
 torch_threads: 1
 checkpoint_every: 1000000

@@ -37,7 +37,7 @@ observation:
 reward:
   progress: 1.0
   arrival: 10.0
-  collision: -10.0
+  collision: -20.0
   time: -0.01
   halt: -0.05
 monitor:
