@@ -18,7 +18,7 @@ rules:                        # each rule can be switched off alone
   right_priority: true        # give way (larger share) to a conflicting crossing robot on the right
   keep_left: false            # lane left of the goal line while others are near; off: it cost
                               # crossing and doorway runs in the ablation (as notes item 3 warned)
-  overtaking: true            # pass slower / standing robots on the right; overtaken keeps left
+  overtaking: true            # pass slower robots on the right (or where only the left has room); overtaken keeps left
   left_turn: true             # rotate the preference left while it breaks a half-plane
   deadlock_recovery: true     # blocked robots yield by the compass convention
 

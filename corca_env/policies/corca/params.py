@@ -18,8 +18,9 @@ class RuleSwitches:
     Attributes:
         right_priority: Yield (take the larger share) to a conflicting robot on the right.
         keep_left: Follow a lane to the left of the straight line to the goal when others are near.
-        overtaking: Pass a slower robot ahead by a lane change to the right; the overtaken keeps
-            left, does not speed up and takes the larger share.
+        overtaking: Pass a slower robot ahead by a lane change to the right (to the left where
+            only the left has room); the overtaken keeps left, does not speed up and takes the
+            larger share.
         left_turn: Rotate the preferred velocity left while, kept, it would collide within the
             time horizon with a robot not travelling the same way (head-on, crossing, standing).
         deadlock_recovery: A robot blocked for a while yields by the compass convention.

@@ -214,9 +214,10 @@ def overtake_targets(
 ) -> np.ndarray:
     """Slower robots ahead in the own lane, moving the same way or standing (to be passed).
 
-    A standing robot ahead is passed like a slow one, on the right, so that passing never uses
-    the left (slow) lane. "In the lane": lateral offset from the line of travel below the
-    combined radius plus ``overtake_clearance_m``; once it is larger the lane change is done.
+    A standing robot ahead is passed like a slow one (on which side:
+    :func:`~corca_env.policies.corca.planning.passing_side`). "In the lane": lateral offset from
+    the line of travel below the combined radius plus ``overtake_clearance_m``; once it is larger
+    the lane change is done.
     """
     ex, ey = direction[0], direction[1]
     out = np.zeros(rel_pos.shape[0], dtype=np.bool_)
