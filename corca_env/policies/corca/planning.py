@@ -356,9 +356,7 @@ def corca_velocities(
     """
     neighbor_dist, max_neighbors, time_horizon, time_horizon_obst = orca
     neighbors = neighbors.copy()
-    for i in range(neighbors.shape[0]):
-        for j in range(counts[i]):
-            neighbors[i, j, 4] += c.robot_clearance_m
+    neighbors[:, :, 4] += c.robot_clearance_m
     prefs, shares, directions = plan_preferences(
         positions, velocities, goals, headings, pref0s, max_speeds, neighbors, counts, radii, walls,
         dt, time_horizon, on, c, lanes, has_lane, timers, yield_dirs,
