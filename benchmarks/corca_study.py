@@ -1,10 +1,10 @@
 """C-ORCA against ORCA on the same seeds, and an ablation with each rule switched off in turn.
 
 Usage: ``python benchmarks/corca_study.py [--seeds 50] [--ablation-seeds 10] [--workers 2]
-[--drive diff] [--noisy] [--route]``. Every episode is
+[--drive diff] [--noisy] [--straight]``. Every episode is
 :func:`corca_env.evaluation.rollout.run_episode` of one registered scenario with policy ``orca``
 or ``corca`` (default env: ``diff`` drive, exact perception; ``--noisy`` adds 0.02 m / 0.02 m/s
-perception noise; ``--route`` switches on route guidance for both). Tables: per scenario the sum
+perception noise; ``--straight`` switches route guidance off for both). Tables: per scenario the sum
 of deadlocks and robot-robot contacts, the mean success rate and mean speed over the seeds, and
 C-ORCA's speed over ORCA's; then the ablation (deadlocks / mean success per variant).
 """
@@ -131,10 +131,10 @@ def main() -> None:
     parser.add_argument("--drive", choices=("diff", "omni"), default="diff")
     parser.add_argument("--noisy", action="store_true", help="0.02 m / 0.02 m/s perception noise")
     parser.add_argument(
-        "--route", action="store_true", help="both policies with orca.route_around_walls on"
+        "--straight", action="store_true", help="both policies without route guidance"
     )
     args = parser.parse_args()
-    orca = {"route_around_walls": True} if args.route else {}
+    orca = {"route_around_walls": False} if args.straight else {}
     env: dict[str, Any] = {"robot": {"drive": args.drive}}
     if args.noisy:
         env["perception"] = NOISE
@@ -146,7 +146,7 @@ def main() -> None:
         results = pool.map(run, jobs, chunksize=1)
     stats = aggregate(results)
     noise = "noisy" if args.noisy else "exact"
-    route = ", routed around wall ends" if args.route else ""
+    route = ", no route guidance" if args.straight else ""
     print(f"drive={args.drive}, perception={noise}{route}, seeds 0..{args.seeds - 1}")
     print(main_table(stats))
     if args.ablation_seeds:

@@ -12,7 +12,8 @@ orca:                         # the ORCA core, as configs/policies/orca.yaml
   slowdown_dist_m: 1.0
   perturbation_mps: 0.0       # no random nudge: it does not break symmetric deadlocks (notes item 1)
   diff_extra_radius_m: null
-  route_around_walls: false   # true: steer around known wall ends when a wall hides the goal
+  route_around_walls: true    # once at a wall that hides the goal, steer round the wall's end
+  route_engage_m: 0.3
 
 rules:                        # each rule can be switched off alone
   right_priority: true        # give way (larger share) to a conflicting crossing robot on the right

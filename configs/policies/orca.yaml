@@ -11,4 +11,5 @@ max_speed: null           # m/s, null = the robot's own speed limit
 slowdown_dist_m: 1.0      # m, preferred speed falls linearly to 0 inside this goal distance
 perturbation_mps: 0.0     # m/s, RVO2-examples symmetry-breaking nudge; 0 = off, seeded when on
 diff_extra_radius_m: null # m, extra radius on diff drive; null = drive.tracking_error_bound
-route_around_walls: false # true: steer around known wall ends when a wall hides the goal
+route_around_walls: true  # once at a wall that hides the goal, steer round the wall's end
+route_engage_m: 0.3       # m, routing starts within the ORCA radius plus this of a wall

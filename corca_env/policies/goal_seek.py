@@ -73,6 +73,7 @@ def routed_velocities(
     walls_near: np.ndarray,
     offsets: np.ndarray,
     clearances: np.ndarray,
+    engage_m: float,
 ) -> np.ndarray:
     """:func:`preferred_velocities` steered around known wall ends (:mod:`.routing`).
 
@@ -88,6 +89,7 @@ def routed_velocities(
         walls_near: ``(n, W)`` bool, the walls each robot knows of.
         offsets: ``(n,)`` route node distance beyond wall ends.
         clearances: ``(n,)`` wall distance of a segment in view.
+        engage_m: Routing starts within ``offsets + engage_m`` of a wall.
     """
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     targets, lengths = route_targets(
@@ -97,6 +99,7 @@ def routed_velocities(
         np.ascontiguousarray(walls_near, dtype=np.bool_),
         np.ascontiguousarray(offsets, dtype=np.float64),
         np.ascontiguousarray(clearances, dtype=np.float64),
+        float(engage_m),
     )
     speeds = np.ascontiguousarray(max_speeds, dtype=np.float64)
     return np.asarray(_toward(positions, targets, lengths, speeds, float(slowdown_dist_m)))

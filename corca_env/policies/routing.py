@@ -4,9 +4,12 @@ ORCA avoids walls only locally, so a robot whose straight line to the goal ends 
 grazes a door jamb, stops there: a local minimum (RVO2's own obstacle examples steer agents by a
 roadmap for the same reason). Here each robot plans on a visibility graph of its known walls,
 whose nodes lie around each wall end, ``offset`` from the walls (in a doorway: near its middle
-and beside each jamb). When the goal is in view with ``clearance`` to every wall, the robot
-heads for it as before; otherwise for the first node of its shortest route through nodes in
-view. Only the robot's own position, goal and known walls enter.
+and beside each jamb). A robot heads straight for its goal while the goal is in view with
+``clearance`` to every wall, or while it is more than ``engage`` beyond ``offset`` from every
+wall; otherwise, once a wall stands between it and the goal, for the first node of its shortest
+route through nodes in view. Going straight until the wall (as a bug algorithm does) keeps a
+crowd from converging on the door nodes from across the room. Only the robot's own position,
+goal and known walls enter.
 """
 
 from __future__ import annotations
@@ -116,11 +119,13 @@ def route_target(
     near: np.ndarray,
     offset: float,
     clearance: float,
+    engage: float,
 ) -> tuple[float, float, float]:
     """Where one robot steers, and the length of its route to the goal.
 
     The goal itself when the segment to it keeps ``clearance`` from the walls (or, for a robot
-    already nearer a wall, no less than it is now). Otherwise the first node of the shortest
+    already nearer a wall, no less than it is now), or when the robot is farther than
+    ``offset + engage`` from every wall. Otherwise the first node of the shortest
     route (Dijkstra over nodes joined by segments with ``clearance``), reached from the nodes in
     view with that clearance, else from those merely in line of sight; the goal when no route
     exists.
@@ -131,7 +136,8 @@ def route_target(
     start_clear = segment_wall_distance(position, position, walls, near)
     need = min(clearance, start_clear) - 1e-9
     direct = math.hypot(goal[0] - position[0], goal[1] - position[1])
-    if segment_wall_distance(position, goal, walls, near) >= need:
+    in_view = segment_wall_distance(position, goal, walls, near) >= need
+    if in_view or start_clear > offset + engage:
         return goal[0], goal[1], direct
     nodes = route_nodes(walls, near, offset)
     k = nodes.shape[0]
@@ -181,6 +187,7 @@ def route_targets(
     near: np.ndarray,
     offsets: np.ndarray,
     clearances: np.ndarray,
+    engage: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`route_target` for every robot: ``(targets (n, 2), route_lengths (n,))``.
 
@@ -191,13 +198,14 @@ def route_targets(
         near: ``(n, W)`` bool, the walls each robot knows of.
         offsets: ``(n,)`` node distance beyond the wall ends (each robot's ORCA radius).
         clearances: ``(n,)`` wall distance a segment in view keeps (each robot's radius).
+        engage: Routing starts within ``offsets + engage`` of a wall.
     """
     n = positions.shape[0]
     targets = np.empty((n, 2))
     lengths = np.empty(n)
     for i in range(n):
         x, y, length = route_target(
-            positions[i], goals[i], walls, near[i], offsets[i], clearances[i]
+            positions[i], goals[i], walls, near[i], offsets[i], clearances[i], engage
         )
         targets[i, 0], targets[i, 1], lengths[i] = x, y, length
     return targets, lengths

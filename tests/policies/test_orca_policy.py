@@ -57,7 +57,8 @@ def test_uses_own_observation_with_absolute_neighbours_and_margins(
         OrcaParams(),
         0.1,
     )
-    got = OrcaPolicy().desired_velocity(obs)
+    straight = OrcaParams(route_around_walls=False)  # the wall hides the goal: no route here
+    got = OrcaPolicy(straight).desired_velocity(obs)
     np.testing.assert_allclose(got, expected, atol=1e-12)
     assert extra == pytest.approx(0.0 if drive == "omni" else tracking_error_bound(0.7, 0.1))
     np.testing.assert_array_equal(NEIGHBOR_REL[:, :2], [[1.2, 0.1], [2.0, -1.0]])

@@ -34,16 +34,18 @@ def test_goal_in_view_is_steered_at_directly_and_bit_identically() -> None:
     speeds = np.array([0.7, 0.3])
     routed = routed_velocities(
         positions, goals, speeds, 1.0, WALLS.reshape(-1, 2, 2), np.ones((2, 6), bool),
-        np.full(2, 0.56), np.full(2, 0.44),
+        np.full(2, 0.56), np.full(2, 0.44), 0.3,
     )  # fmt: skip
     np.testing.assert_array_equal(routed, preferred_velocities(positions, goals, speeds, 1.0))
 
 
-def test_goal_behind_the_wall_is_reached_through_the_doorway() -> None:
+def test_goal_behind_the_wall_is_reached_through_the_doorway_once_at_the_wall() -> None:
+    far = route_target(np.array([-2.5, -2.0]), np.array([1.5, -2.0]), WALLS, NEAR, 0.56, 0.44, 0.3)
+    assert far == (1.5, -2.0, 4.0)  # 2.5 m from the wall: straight on, as without routing
     x, y, length = route_target(
-        np.array([-1.0, -2.0]), np.array([1.5, -2.0]), WALLS, NEAR, 0.56, 0.44
+        np.array([-0.8, -2.0]), np.array([1.5, -2.0]), WALLS, NEAR, 0.56, 0.44, 0.3
     )
     assert np.isclose(x, -0.56) and np.isclose(y, -0.04)  # beside the jamb on its own side
-    assert length > 2.5  # the route, longer than the straight 2.5 m
-    jammed = route_target(np.array([-0.5, 0.6]), np.array([1.5, 0.0]), WALLS, NEAR, 0.56, 0.44)
+    assert length > 2.3  # the route, longer than the straight 2.3 m
+    jammed = route_target(np.array([-0.5, 0.6]), np.array([1.5, 0.0]), WALLS, NEAR, 0.56, 0.44, 0.3)
     assert abs(jammed[0]) <= 0.56 + 1e-9 and abs(jammed[1]) < 0.6  # into the gap, off the jamb

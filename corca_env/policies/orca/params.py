@@ -31,10 +31,13 @@ class OrcaParams:
         diff_extra_radius_m: Extra ORCA radius on ``diff`` drive covering the tracking error of
             the (v, w) controller; ``None`` derives it with
             :func:`corca_env.policies.drive.tracking_error_bound`.
-        route_around_walls: Steer for the goal along a route around the known wall ends when a
-            wall hides it (:mod:`corca_env.policies.routing`; RVO2's obstacle example steers by a
-            roadmap for the same reason); off: always straight at the goal. Where the goal is in
-            view, as everywhere in a convex room, both are the same.
+        route_around_walls: Steer for the goal along a route around the known wall ends once
+            a wall hides it and the robot has reached that wall
+            (:mod:`corca_env.policies.routing`; RVO2's obstacle example steers by a roadmap for
+            the same reason); off: always straight at the goal. Where the goal is in view, as
+            everywhere in a convex room, both are the same.
+        route_engage_m: Routing starts when the robot is within its ORCA radius plus this of a
+            wall (farther away it goes straight, as without routing).
     """
 
     neighbor_dist: float = 5.0
@@ -47,13 +50,17 @@ class OrcaParams:
     slowdown_dist_m: float = 1.0
     perturbation_mps: float = 0.0
     diff_extra_radius_m: float | None = None
-    route_around_walls: bool = False
+    route_around_walls: bool = True
+    route_engage_m: float = 0.3
 
     def __post_init__(self) -> None:
         positive = ("neighbor_dist", "time_horizon", "time_horizon_obst")
         for name in positive:
             require(getattr(self, name) > 0, f"orca.{name}", getattr(self, name), "a value > 0")
-        for name in ("max_neighbors", "safety_margin_m", "slowdown_dist_m", "perturbation_mps"):
+        for name in (
+            "max_neighbors", "safety_margin_m", "slowdown_dist_m", "perturbation_mps",
+            "route_engage_m",
+        ):  # fmt: skip
             require(getattr(self, name) >= 0, f"orca.{name}", getattr(self, name), "a value >= 0")
         for name in ("radius", "max_speed"):
             value = getattr(self, name)

@@ -44,7 +44,8 @@ def seek_velocities(
     """Goal-seeking preferred velocities ``(n, 2)``, routed around wall ends when switched on.
 
     Route nodes lie one ORCA radius beyond the wall ends; a segment is in view when it keeps
-    the robot's own radius from the walls (:mod:`corca_env.policies.routing`).
+    the robot's own radius from the walls; routing starts within ``route_engage_m`` of the ORCA
+    radius from a wall (:mod:`corca_env.policies.routing`).
 
     Args:
         params: ORCA settings (``slowdown_dist_m``, ``route_around_walls``).
@@ -60,8 +61,9 @@ def seek_velocities(
         return preferred_velocities(positions, goals, max_speeds, params.slowdown_dist_m)
     near = np.ones((len(positions), len(walls)), dtype=bool) if walls_near is None else walls_near
     return routed_velocities(
-        positions, goals, max_speeds, params.slowdown_dist_m, walls, near, planning_radii, radii_m
-    )
+        positions, goals, max_speeds, params.slowdown_dist_m, walls, near, planning_radii, radii_m,
+        params.route_engage_m,
+    )  # fmt: skip
 
 
 class OrcaPolicy:
