@@ -11,6 +11,7 @@ from pettingzoo import ParallelEnv
 from corca_env.config import EnvConfig
 from corca_env.data_types import EpisodeSetup, ObservationBatch, RobotObservation, StepRecord
 from corca_env.envs import observation as obs_encoding
+from corca_env.envs.step_math import goal_progress, reward_terms
 from corca_env.geometry import point_segment_distance
 from corca_env.metrics import EpisodeMetrics
 from corca_env.metrics.monitor import steps_for
@@ -307,10 +308,10 @@ class CorcaParallelEnv(ParallelEnv):
                 wall_contacts += 1
         self._step_count += 1
         time_s = self._step_count * self.config.sim.dt_s
-        previous = self._distances
-        distances = self._goal_distances()
-        progress = np.where(self._parked | ~self._active, 0.0, previous - distances)
-        arrived = (distances <= self.config.goal_tolerance_m) & self._active & ~self._parked
+        distances, progress, arrived = goal_progress(
+            self._poses, self._goals, self._distances, self._parked, self._active,
+            self.config.goal_tolerance_m,
+        )  # fmt: skip
         if arrived.any():
             self._handle_arrivals(arrived)
             distances = self._goal_distances()
@@ -331,11 +332,9 @@ class CorcaParallelEnv(ParallelEnv):
         )
         self.last_record = record
         flags = self._metrics.update(record)
-        terms = np.empty((n, len(REWARD_TERMS)))
-        terms[:, 0], terms[:, 1], terms[:, 2] = progress, arrived, contacts
-        terms[:, 3], terms[:, 4] = 1.0, flags.halted
-        terms *= self._reward_weights
-        terms[~acted] = 0.0
+        terms, rewards = reward_terms(
+            progress, arrived, contacts, flags.halted, acted, self._reward_weights
+        )
         terminated = self._terminated(arrived) & acted
         out_of_time = self._step_count >= self._max_steps
         truncated = acted & ~terminated if out_of_time else np.zeros(n, dtype=bool)
@@ -357,7 +356,7 @@ class CorcaParallelEnv(ParallelEnv):
         return ArrayStep(
             acted=acted,
             observations=self._frames.copy(),
-            rewards=terms.sum(axis=1),
+            rewards=rewards,
             reward_terms=terms,
             terminated=terminated,
             truncated=truncated,

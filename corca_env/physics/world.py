@@ -1,17 +1,18 @@
 """The pymunk world: static walls, one box body per robot, fixed-step physics and contact events.
 
 Index-based and framework-free: robot ``i`` is row ``i`` of every array. A fresh ``pymunk.Space``
-is built per episode; state is read and written for all robots at once through ``pymunk.batch``.
+is built per episode; state is read and written for all robots at once through
+:class:`~corca_env.physics.body_io.BodyIO`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pymunk
-import pymunk.batch
 
 from corca_env.config import RobotConfig, SimConfig
 from corca_env.data_types import ContactEvent
+from corca_env.physics.body_io import BodyIO
 from corca_env.physics.robot import (
     DriveLimits,
     actions_to_setpoints,
@@ -21,13 +22,6 @@ from corca_env.physics.robot import (
 
 ROBOT_TYPE = 1
 WALL_TYPE = 2
-_STATE_FIELDS = (
-    pymunk.batch.BodyFields.ANGLE
-    | pymunk.batch.BodyFields.POSITION
-    | pymunk.batch.BodyFields.VELOCITY
-    | pymunk.batch.BodyFields.ANGULAR_VELOCITY
-)
-_VELOCITY_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
 _NO_COLLISION = pymunk.ShapeFilter(categories=0, mask=0)
 
 
@@ -71,17 +65,13 @@ class World:
         self._make_buffers()
 
     def _make_buffers(self) -> None:
-        """Create the batch I/O buffers (C data: rebuilt after unpickling, never pickled)."""
-        self._state_buffer = pymunk.batch.Buffer()
-        self._read_state()
-        # The batch API also lists the static body (after the robots): its row stays zero.
-        self._velocity_rows = np.zeros((self._rows_in_space, 3))
-        self._velocity_buffer = pymunk.batch.Buffer()
-        self._velocity_buffer.set_float_buf(self._velocity_rows.reshape(-1))
+        """Create the batch I/O (C data: rebuilt after unpickling, never pickled)."""
+        self._io = BodyIO(self._space)
+        self._states = self._io.states[: self.num_robots]
 
     def __getstate__(self) -> dict[str, object]:
         state = dict(self.__dict__)
-        del state["_state_buffer"], state["_velocity_buffer"]
+        del state["_io"], state["_states"]
         return state
 
     def __setstate__(self, state: dict[str, object]) -> None:
@@ -129,20 +119,10 @@ class World:
         a, b = (self._index.get(s, -1) for s in arbiter.shapes)
         self._touching_pairs.discard((min(a, b), max(a, b)))
 
-    def _read_state(self) -> None:
-        self._state_buffer.clear()
-        pymunk.batch.get_space_bodies(self._space, _STATE_FIELDS, self._state_buffer)
-        rows = np.frombuffer(self._state_buffer.float_buf(), dtype=np.float64).reshape(-1, 6)
-        self._rows_in_space = len(rows)
-        self._states = rows[: self.num_robots].copy()
-        self._poses: np.ndarray | None = None
-
     @property
     def poses(self) -> np.ndarray:
         """Robot poses ``(N, 3)`` rows ``(x, y, heading)`` (a fresh copy)."""
-        if self._poses is None:
-            self._poses = self._states[:, [1, 2, 0]]
-        return self._poses.copy()
+        return self._states[:, [1, 2, 0]]
 
     @property
     def velocities(self) -> np.ndarray:
@@ -160,14 +140,13 @@ class World:
         setpoints = actions_to_setpoints(actions, self.robot.drive, self.limits)
         dt = self.sim.dt_s / self.sim.substeps
         omni = self.robot.drive == "omni"
+        io = self._io
         for _ in range(self.sim.substeps):
-            track_setpoints(
-                self._states, setpoints, omni, self._accel_limits, dt, self._velocity_rows
-            )
-            pymunk.batch.set_space_bodies(self._space, _VELOCITY_FIELDS, self._velocity_buffer)
+            track_setpoints(self._states, setpoints, omni, self._accel_limits, dt, io.velocities)
+            io.write()
             self._space.step(dt)
             self._substeps_done += 1
-            self._read_state()
+            io.read()
         return self.events
 
     def touching(self) -> np.ndarray:
