@@ -11,7 +11,7 @@ from pettingzoo import ParallelEnv
 from corca_env.config import EnvConfig
 from corca_env.data_types import EpisodeSetup, ObservationBatch, RobotObservation, StepRecord
 from corca_env.envs import observation as obs_encoding
-from corca_env.envs.step_math import goal_progress, reward_terms
+from corca_env.envs.step_math import FINISH_CODES, goal_progress, step_outcome
 from corca_env.geometry import point_segment_distance
 from corca_env.metrics import EpisodeMetrics
 from corca_env.metrics.monitor import steps_for
@@ -148,6 +148,7 @@ class CorcaParallelEnv(ParallelEnv):
         self._corners = footprint_corners(self.config.robot)
         self._sonar = SonarRing(self.config.sonar)
         self._perception = RangePerception(self.config.perception)
+        self._finish_code = FINISH_CODES[self.config.finish_mode]
         self._reward_weights = np.array(
             [getattr(self.config.reward, term) for term in REWARD_TERMS]
         )
@@ -332,12 +333,11 @@ class CorcaParallelEnv(ParallelEnv):
         )
         self.last_record = record
         flags = self._metrics.update(record)
-        terms, rewards = reward_terms(
-            progress, arrived, contacts, flags.halted, acted, self._reward_weights
-        )
-        terminated = self._terminated(arrived) & acted
         out_of_time = self._step_count >= self._max_steps
-        truncated = acted & ~terminated if out_of_time else np.zeros(n, dtype=bool)
+        terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
+            progress, arrived, contacts, flags.halted, flags.in_deadlock, acted, at_goal,
+            self._reward_weights, self._finish_code, out_of_time,
+        )  # fmt: skip
         self._sense()
         if out_of_time or terminated.any():
             live = list(self.agents)
@@ -360,9 +360,9 @@ class CorcaParallelEnv(ParallelEnv):
             reward_terms=terms,
             terminated=terminated,
             truncated=truncated,
-            halted=flags.halted & acted,
-            in_deadlock=flags.in_deadlock & acted,
-            collided=(contacts > 0) & acted,
+            halted=halted,
+            in_deadlock=in_deadlock,
+            collided=collided,
             at_goal=at_goal,
             goals_reached=self._goals_reached.copy(),
             record=record,
@@ -432,14 +432,6 @@ class CorcaParallelEnv(ParallelEnv):
             free = np.flatnonzero(~taken.any(axis=1))
             goals[i] = pool[free[self._dispatch_rng.integers(len(free))]]
         self._goals = goals
-
-    def _terminated(self, arrived: np.ndarray) -> np.ndarray:
-        mode = self.config.finish_mode
-        if mode == "park":
-            return np.full(self.num_robots, bool(self._parked.all()))
-        if mode == "remove":
-            return arrived.copy()
-        return np.zeros(self.num_robots, dtype=bool)
 
     def _deactivate(self, robot: int) -> None:
         self._active[robot] = False

@@ -48,22 +48,50 @@ def goal_progress(
     return distances, progress, arrived
 
 
+FINISH_CODES = {"park": 0, "remove": 1, "roam": 2}
+"""``finish_mode`` as the integer that :func:`step_outcome` takes."""
+
+
 @numba.njit(cache=True)
-def reward_terms(
+def step_outcome(
     progress_m: np.ndarray,
     arrived: np.ndarray,
     contacts: np.ndarray,
     halted: np.ndarray,
+    in_deadlock: np.ndarray,
     acted: np.ndarray,
+    parked: np.ndarray,
     weights: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Weighted reward terms ``(N, 5)`` (progress, arrival, collision, time, halt) and their sums.
+    finish_code: int,
+    out_of_time: bool,
+) -> tuple[np.ndarray, ...]:
+    """Reward terms and end flags of one step; rows of robots that did not act are zero / False.
 
-    Rows of robots that did not act are zero.
+    Args:
+        progress_m: ``(N,)`` progress towards the goal this step.
+        arrived: ``(N,)`` arrivals this step.
+        contacts: ``(N,)`` contacts begun this step.
+        halted: ``(N,)`` the monitor's halt flags.
+        in_deadlock: ``(N,)`` the monitor's deadlock flags.
+        acted: ``(N,)`` robots that were live agents for the step.
+        parked: ``(N,)`` robots parked after the step's arrivals.
+        weights: The five reward weights, in the order of the terms.
+        finish_code: :data:`FINISH_CODES` of the finish mode (``park`` ends everyone together
+            once all are parked, ``remove`` ends each robot on arrival, ``roam`` never).
+        out_of_time: The step reached the time limit (live robots not terminated truncate).
+
+    Returns:
+        ``(terms, rewards, terminated, truncated, halted, in_deadlock, collided)``: weighted
+        terms ``(N, 5)`` (progress, arrival, collision, time, halt), their sums, and ``(N,)``
+        flags.
     """
     n = progress_m.shape[0]
     terms = np.zeros((n, 5))
     rewards = np.zeros(n)
+    flags = np.zeros((5, n), dtype=np.bool_)
+    all_parked = True
+    for i in range(n):
+        all_parked = all_parked and parked[i]
     for i in range(n):
         if not acted[i]:
             continue
@@ -76,4 +104,10 @@ def reward_terms(
         for k in range(5):
             total += terms[i, k]
         rewards[i] = total
-    return terms, rewards
+        ended = (finish_code == 0 and all_parked) or (finish_code == 1 and arrived[i])
+        flags[0, i] = ended
+        flags[1, i] = out_of_time and not ended
+        flags[2, i] = halted[i]
+        flags[3, i] = in_deadlock[i]
+        flags[4, i] = contacts[i] > 0
+    return terms, rewards, flags[0], flags[1], flags[2], flags[3], flags[4]

@@ -83,11 +83,17 @@ class CopyRunner:
     def step(self, actions: np.ndarray) -> StepArrays:
         """One control step of every live robot (see the module docstring for finished ones)."""
         env = self.env
-        live = [self._slot[a] for a in env.agents]
-        step = env.step_array(actions[live])
         n = self.num_slots
+        if len(env.agents) == n:
+            step = env.step_array(actions)
+        else:
+            step = env.step_array(actions[[self._slot[a] for a in env.agents]])
         dones = step.terminated | step.truncated
-        next_obs = np.where(step.acted[:, None] & ~dones[:, None], step.observations, self._zeros)
+        if len(env.agents) == n:  # nobody finished: the observations as they are
+            next_obs = step.observations
+        else:
+            kept = step.acted[:, None] & ~dones[:, None]
+            next_obs = np.where(kept, step.observations, self._zeros)
         rewards = step.rewards.astype(np.float32)
         self._returns += step.rewards
         self._lengths += step.acted

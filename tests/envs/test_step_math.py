@@ -1,6 +1,6 @@
 import numpy as np
 
-from corca_env.envs.step_math import goal_progress, reward_terms
+from corca_env.envs.step_math import FINISH_CODES, goal_progress, step_outcome
 
 
 def test_goal_progress_counts_only_robots_still_driving() -> None:
@@ -17,16 +17,39 @@ def test_goal_progress_counts_only_robots_still_driving() -> None:
     assert not progress.any() and not arrived.any()
 
 
-def test_reward_terms_weigh_each_term_and_zero_robots_that_did_not_act() -> None:
-    weights = np.array([1.0, 10.0, -20.0, -0.01, -0.05])
-    terms, rewards = reward_terms(
-        np.array([0.05, -0.02]),
-        np.array([True, True]),
-        np.array([2, 1]),
-        np.array([True, False]),
-        np.array([True, False]),
-        weights,
+WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05])
+
+
+def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tuple[np.ndarray, ...]:
+    return step_outcome(
+        np.array([0.05, -0.02, 0.0]),
+        np.array([True, True, False]),
+        np.array([2, 1, 0]),
+        np.array([True, False, True]),
+        np.array([False, False, True]),
+        np.array([True, False, True]),
+        np.array(parked),
+        WEIGHTS,
+        FINISH_CODES[finish],
+        out_of_time,
     )
+
+
+def test_step_outcome_weighs_each_term_and_zeroes_robots_that_did_not_act() -> None:
+    terms, rewards, _, _, halted, in_deadlock, collided = _outcome("roam", [False] * 3)
     np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05])
     assert not terms[1].any() and rewards[1] == 0.0
-    assert rewards[0] == terms[0].sum()
+    assert rewards[0] == terms[0].sum() and rewards[2] == -0.01 - 0.05
+    assert halted.tolist() == [True, False, True]
+    assert in_deadlock.tolist() == [False, False, True]
+    assert collided.tolist() == [True, False, False]
+
+
+def test_step_outcome_ends_episodes_by_finish_mode() -> None:
+    assert not _outcome("park", [True, True, False])[2].any()  # park: all together, when all are
+    assert _outcome("park", [True] * 3)[2].tolist() == [True, False, True]
+    assert _outcome("remove", [True, True, False])[2].tolist() == [True, False, False]
+    assert not _outcome("roam", [True] * 3)[2].any()
+    _, _, terminated, truncated, *_ = _outcome("remove", [True, True, False], out_of_time=True)
+    assert terminated.tolist() == [True, False, False]
+    assert truncated.tolist() == [False, False, True]  # never both, never for robots not acting
