@@ -1,7 +1,9 @@
 import numpy as np
 import pymunk
 import pymunk.batch
+import pytest
 
+from corca_env.physics import body_io
 from corca_env.physics.body_io import STATE_FIELDS, VELOCITY_FIELDS, BodyIO
 
 
@@ -48,3 +50,17 @@ def test_writes_set_every_body_velocity_each_time() -> None:
         got = np.frombuffer(check.float_buf(), dtype=np.float64).reshape(-1, 3)
         np.testing.assert_array_equal(got, io.velocities)
         assert {body.angular_velocity for body in space.bodies} == set(io.velocities[:, 2])
+
+
+def test_the_public_fallback_reads_and_writes_the_same(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(body_io._DirectCalls, "build", classmethod(lambda cls, *args: None))
+    space = _space(3)
+    io = BodyIO(space)
+    assert not io.direct
+    io.velocities[:] = 0.5
+    io.write()
+    space.step(0.025)
+    io.read()
+    expected = _public_state(space)
+    np.testing.assert_array_equal(io.states[: len(expected)], expected)
+    assert {tuple(body.velocity) for body in space.bodies} == {(0.5, 0.5)}
