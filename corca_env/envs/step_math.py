@@ -100,7 +100,7 @@ def step_outcome(
         terms[i, 2] = contacts[i] * weights[2]
         terms[i, 3] = weights[3]
         terms[i, 4] = halted[i] * weights[4]
-        total = -0.0  # numpy's start value for short sums: the same bits as terms.sum(1)
+        total = 0.0  # numpy's start value for short sums: the same bits as terms.sum(1)
         for k in range(5):
             total += terms[i, k]
         rewards[i] = total

@@ -25,14 +25,18 @@ STATE_FIELDS = (
 """Fields read: rows ``(heading, x, y, vx, vy, w)``."""
 VELOCITY_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
 """Fields written: rows ``(vx, vy, w)``."""
+_FLOAT_BYTES = np.dtype(np.float64).itemsize
+_CHANGED = "BodyIO: the space's bodies changed after it was built (build a new BodyIO)"
 
 
 class BodyIO:
     """Reads every body's state into :attr:`states` and writes :attr:`velocities` to the bodies.
 
     Rows follow pymunk's body order: the robots first, then the static body (whose row is
-    written as zeros and read but never used). One spare row in :attr:`states` keeps every read
-    inside the array (pymunk would reallocate a buffer that a read overfills).
+    written as zeros and read but never used). pymunk reallocates a buffer that a read fills to
+    the last element, which would pull the memory from under :attr:`states`; two spare rows keep
+    every read of a fixed set of bodies clear of that, and let a read that finds one body more
+    raise before anything is reallocated.
 
     Args:
         space: The space; its set of bodies must not change afterwards.
@@ -41,15 +45,18 @@ class BodyIO:
     def __init__(self, space: pymunk.Space) -> None:
         probe = pymunk.batch.Buffer()
         pymunk.batch.get_space_bodies(space, STATE_FIELDS, probe)
-        rows = len(probe.float_buf()) // (6 * np.dtype(np.float64).itemsize)
+        rows = len(probe.float_buf()) // (6 * _FLOAT_BYTES)
         self._space = space
-        self.states = np.zeros((rows + 1, 6))
-        self.velocities = np.zeros((rows, 3))
+        self._floats = rows * 6
+        self.states = np.zeros((rows + 2, 6))
+        self.velocities = np.zeros((rows + 1, 3))  # a spare row: never read past the end
         self._state_buffer = pymunk.batch.Buffer()
         self._state_buffer.set_float_buf(self.states.reshape(-1))
         self._velocity_buffer = pymunk.batch.Buffer()
         self._velocity_buffer.set_float_buf(self.velocities.reshape(-1))
-        self._direct = _DirectCalls.build(space, self._state_buffer, self._velocity_buffer)
+        self._direct = _DirectCalls.build(
+            space, self._state_buffer, self._velocity_buffer, self._floats
+        )
         self.read()
         expected = np.frombuffer(probe.float_buf(), dtype=np.float64).reshape(-1, 6)
         if self._direct is not None and not np.array_equal(self.states[:rows], expected):
@@ -62,12 +69,18 @@ class BodyIO:
         return self._direct is not None
 
     def read(self) -> None:
-        """Refresh :attr:`states` in place from the bodies."""
+        """Refresh :attr:`states` in place from the bodies.
+
+        Raises:
+            RuntimeError: If the space's bodies changed since this was built.
+        """
         if self._direct is not None:
             self._direct.read()
             return
         self._state_buffer.clear()
         pymunk.batch.get_space_bodies(self._space, STATE_FIELDS, self._state_buffer)
+        if len(self._state_buffer.float_buf()) != self._floats * _FLOAT_BYTES:
+            raise RuntimeError(_CHANGED)
 
     def write(self) -> None:
         """Set every body's velocity and turn rate from :attr:`velocities`."""
@@ -80,7 +93,10 @@ class BodyIO:
 class _DirectCalls:
     """pymunk's batch C iterators called with structs built once (pymunk 7 internals)."""
 
-    def __init__(self, ffi: Any, lib: Any, space: pymunk.Space, state: Any, velocity: Any) -> None:
+    def __init__(
+        self, ffi: Any, lib: Any, space: pymunk.Space, state: Any, velocity: Any, floats: int
+    ) -> None:
+        self._floats = floats
         self._each = lib.cpSpaceEachBody
         self._space = space._space
         self._get = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
@@ -92,19 +108,25 @@ class _DirectCalls:
 
     @classmethod
     def build(
-        cls, space: pymunk.Space, state: pymunk.batch.Buffer, velocity: pymunk.batch.Buffer
+        cls,
+        space: pymunk.Space,
+        state: pymunk.batch.Buffer,
+        velocity: pymunk.batch.Buffer,
+        floats: int,
     ) -> _DirectCalls | None:
         """The direct path, or None where this pymunk lacks the internals it uses."""
         try:
             from pymunk._chipmunk_cffi import ffi, lib
 
-            return cls(ffi, lib, space, state, velocity)
+            return cls(ffi, lib, space, state, velocity, floats)
         except (ImportError, AttributeError, TypeError):
             return None
 
     def read(self) -> None:
         self._state_array.num = 0  # what Buffer.clear() does: refill from the first element
         self._each(self._space, self._get, self._get_data)
+        if self._state_array.num != self._floats:
+            raise RuntimeError(_CHANGED)
 
     def write(self) -> None:
         self._velocity_array.num = 0  # the setter consumes the array from its first element

@@ -2,6 +2,7 @@ import numpy as np
 import pymunk
 import pymunk.batch
 import pytest
+from pymunk._chipmunk_cffi import ffi
 
 from corca_env.physics import body_io
 from corca_env.physics.body_io import STATE_FIELDS, VELOCITY_FIELDS, BodyIO
@@ -48,8 +49,8 @@ def test_writes_set_every_body_velocity_each_time() -> None:
         check = pymunk.batch.Buffer()
         pymunk.batch.get_space_bodies(space, VELOCITY_FIELDS, check)
         got = np.frombuffer(check.float_buf(), dtype=np.float64).reshape(-1, 3)
-        np.testing.assert_array_equal(got, io.velocities)
-        assert {body.angular_velocity for body in space.bodies} == set(io.velocities[:, 2])
+        np.testing.assert_array_equal(got, io.velocities[: len(got)])
+        assert {body.angular_velocity for body in space.bodies} == set(io.velocities[:-1, 2])
 
 
 def test_the_public_fallback_reads_and_writes_the_same(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -64,3 +65,20 @@ def test_the_public_fallback_reads_and_writes_the_same(monkeypatch: pytest.Monke
     expected = _public_state(space)
     np.testing.assert_array_equal(io.states[: len(expected)], expected)
     assert {tuple(body.velocity) for body in space.bodies} == {(0.5, 0.5)}
+
+
+@pytest.mark.parametrize("direct", [True, False])
+def test_a_body_added_afterwards_raises_instead_of_reading_wrong_rows(
+    monkeypatch: pytest.MonkeyPatch, direct: bool
+) -> None:
+    if not direct:
+        monkeypatch.setattr(body_io._DirectCalls, "build", classmethod(lambda cls, *args: None))
+    space = _space(3)
+    io = BodyIO(space)
+    states = io.states
+    body = pymunk.Body(1.0, 1.0)
+    space.add(body, pymunk.Circle(body, 0.1))
+    with pytest.raises(RuntimeError, match="bodies changed"):
+        io.read()
+    pointer = int(ffi.cast("uintptr_t", io._state_buffer._float_arr.arr))
+    assert io.states is states and pointer == states.ctypes.data  # pymunk did not reallocate it
