@@ -26,6 +26,7 @@ from corca_env.config import (
     to_dict,
 )
 from corca_env.envs.factory import resolve_config
+from corca_env.scenarios.registry import scenario_params
 from corca_env.training.copies import EnvSpec
 
 
@@ -87,6 +88,9 @@ class TrainConfig:
         mix: Further scenarios; copy ``c`` runs ``(scenario, *mix)[c % (1 + len(mix))]``.
         scenario_params: Scenario builder overrides of every copy and evaluation scenario (so
             only keys that all of them accept, such as ``num_robots``).
+        copy_params: Further builder overrides per copy: entry ``c`` is merged onto
+            ``scenario_params`` for copy ``c`` only (e.g. a two-robot corridor beside the
+            eight-robot one); at most ``n_envs`` entries, missing ones are empty.
         env: Other :class:`~corca_env.config.EnvConfig` overrides (``finish_mode``, ...).
         observation: Flat observation: sonar only (``neighbors: 0``) or with neighbours; stacking.
         reward: Reward-term weights.
@@ -103,6 +107,7 @@ class TrainConfig:
     scenario: str = "random_arena"
     mix: tuple[str, ...] = ()
     scenario_params: Mapping[str, Any] = field(default_factory=dict)
+    copy_params: tuple[Mapping[str, Any], ...] = ()
     env: Mapping[str, Any] = field(default_factory=dict)
     observation: ObservationConfig = field(default_factory=ObservationConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
@@ -118,6 +123,12 @@ class TrainConfig:
     def __post_init__(self) -> None:
         require(self.total_timesteps >= 1, "total_timesteps", self.total_timesteps, ">= 1")
         require(self.n_envs >= 1, "n_envs", self.n_envs, "an integer >= 1")
+        require(
+            len(self.copy_params) <= self.n_envs,
+            "copy_params",
+            list(self.copy_params),
+            f"at most n_envs={self.n_envs} entries, one per env copy",
+        )
         require(self.torch_threads >= 1, "torch_threads", self.torch_threads, ">= 1")
         require(self.checkpoint_every >= 1, "checkpoint_every", self.checkpoint_every, ">= 1")
         for key in ("observation", "reward"):
@@ -135,9 +146,14 @@ class TrainConfig:
         """One :class:`EnvSpec` per copy, cycling over ``(scenario, *mix)``."""
         names = (self.scenario, *self.mix)
         return [
-            EnvSpec(names[c % len(names)], self.env_overrides(), dict(self.scenario_params))
+            EnvSpec(names[c % len(names)], self.env_overrides(), self.copy_scenario_params(c))
             for c in range(self.n_envs)
         ]
+
+    def copy_scenario_params(self, copy: int) -> dict[str, Any]:
+        """The builder overrides of copy ``copy``: ``scenario_params`` plus its ``copy_params``."""
+        extra = self.copy_params[copy] if copy < len(self.copy_params) else {}
+        return deep_merge(self.scenario_params, extra)
 
     def env_config(self) -> EnvConfig:
         """The resolved env config of the first copy (checks every override strictly)."""
@@ -169,4 +185,10 @@ def load_train_config(
     config.env_config()
     for name in config.mix:
         resolve_config(name, config.scenario_params, **config.env_overrides())
+    for c, spec in enumerate(config.env_specs()):  # every copy's own overrides, strictly
+        try:
+            resolved = resolve_config(spec.scenario, spec.scenario_params, **config.env_overrides())
+            scenario_params(resolved.scenario)
+        except ConfigError as err:
+            raise ConfigError(f"copy {c} ({spec.scenario}, copy_params): {err}") from None
     return config
