@@ -195,6 +195,13 @@ class RewardConfig:
         collision: Per new contact this step (robot or wall); use a negative weight.
         time: Per control step; a negative weight rewards finishing quickly.
         halt: Per control step while the robot is halted (deadlock monitor); negative.
+        passing: Per control step, the passing-side norm of left-hand traffic (0 = off): +1 per
+            oncoming robot (ahead, facing this one) on the own right, -1 on the left, each scaled
+            by its lateral offset (full at ``passing_lane_m``) and nearness (0 at
+            ``passing_range_m``).
+            A traffic-rule shaping term in the manner of socially aware RL (Chen et al., 2017).
+        passing_range_m: Oncoming robots farther than this do not count.
+        passing_lane_m: Lateral offset at which the passing term is full.
     """
 
     progress: float = 1.0
@@ -202,6 +209,12 @@ class RewardConfig:
     collision: float = -5.0
     time: float = -0.01
     halt: float = -0.05
+    passing: float = 0.0
+    passing_range_m: float = 2.0
+    passing_lane_m: float = 0.5
+
+    def __post_init__(self) -> None:
+        require_positive(self, "reward.", "passing_range_m", "passing_lane_m")
 
 
 @dataclass(frozen=True)

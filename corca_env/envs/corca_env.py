@@ -11,7 +11,7 @@ from pettingzoo import ParallelEnv
 from corca_env.config import EnvConfig
 from corca_env.data_types import EpisodeSetup, ObservationBatch, RobotObservation, StepRecord
 from corca_env.envs import observation as obs_encoding
-from corca_env.envs.step_math import FINISH_CODES, goal_progress, step_outcome
+from corca_env.envs.step_math import FINISH_CODES, goal_progress, passing_side, step_outcome
 from corca_env.geometry import point_segment_distance
 from corca_env.metrics import EpisodeMetrics
 from corca_env.metrics.monitor import steps_for
@@ -23,7 +23,7 @@ from corca_env.sensors.grid import near_pairs
 from corca_env.sensors.neighbors import PerceivedNeighbors, RangePerception
 from corca_env.sensors.sonar import SonarRing
 
-REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt")
+REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt", "passing")
 
 
 class ArrayStep(NamedTuple):
@@ -36,7 +36,7 @@ class ArrayStep(NamedTuple):
         acted: Robots that were live agents for this step, ``(N,)`` bool.
         observations: Flat observations after the step, ``(N, D)`` float32.
         rewards: ``(N,)``, the weighted sum of ``reward_terms``.
-        reward_terms: ``(N, 5)`` weighted terms, columns :data:`REWARD_TERMS`.
+        reward_terms: ``(N, 6)`` weighted terms, columns :data:`REWARD_TERMS`.
         terminated: ``(N,)`` bool.
         truncated: ``(N,)`` bool (never together with ``terminated``).
         halted: ``(N,)`` bool, the monitor's halt flag.
@@ -89,7 +89,8 @@ class CorcaParallelEnv(ParallelEnv):
     ## Rewards
     A weighted sum of named terms, each reported in ``infos[agent]["reward_terms"]``: progress
     (metres closer to the goal), arrival (once per goal), collision (per new contact), time (per
-    step) and halt (per step while halted); weights in ``EnvConfig.reward``.
+    step), halt (per step while halted) and passing (per step, oncoming robots passed on the
+    right count up, on the left down; off by default); weights in ``EnvConfig.reward``.
 
     ## Starting State
     Starts, goals and the goal schedule come from the scenario, built from ``reset(seed)``'s
@@ -152,6 +153,7 @@ class CorcaParallelEnv(ParallelEnv):
         self._reward_weights = np.array(
             [getattr(self.config.reward, term) for term in REWARD_TERMS]
         )
+        self._no_passing = np.zeros(self.num_robots)
         self._master_rng: np.random.Generator | None = None
         self._renderer: Any = None
         # Validate the scenario (and fail early on bad values) with a throw-away draw.
@@ -334,8 +336,14 @@ class CorcaParallelEnv(ParallelEnv):
         self.last_record = record
         flags = self._metrics.update(record)
         out_of_time = self._step_count >= self._max_steps
+        passing = self._no_passing
+        if self.config.reward.passing:
+            passing = passing_side(
+                self._poses, self._active & ~self._parked,
+                self.config.reward.passing_range_m, self.config.reward.passing_lane_m,
+            )  # fmt: skip
         terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
-            progress, arrived, contacts, flags.halted, flags.in_deadlock, acted, at_goal,
+            progress, arrived, contacts, passing, flags.halted, flags.in_deadlock, acted, at_goal,
             self._reward_weights, self._finish_code, out_of_time,
         )  # fmt: skip
         self._sense()

@@ -48,6 +48,51 @@ def goal_progress(
     return distances, progress, arrived
 
 
+ONCOMING_COS = -0.5
+"""Two robots face each other when the cosine between their headings is below this (120 deg)."""
+
+
+@numba.njit(cache=True)
+def passing_side(
+    poses: np.ndarray, in_play: np.ndarray, range_m: float, lane_m: float
+) -> np.ndarray:
+    """Unweighted passing-side term of every robot: oncoming robots on its right count +1.
+
+    For each robot ``i`` in play and each robot ``j`` in play ahead of it (along ``i``'s
+    heading), facing it (:data:`ONCOMING_COS`) and nearer than ``range_m``, adds
+    ``clip(-lateral / lane_m, -1, 1) * (1 - distance / range_m)``, where ``lateral`` is ``j``'s
+    offset to ``i``'s left. Left-hand traffic: oncoming robots belong on the right. Headings,
+    not velocities, so that two robots stopped face to face on the wrong side still count.
+
+    Args:
+        poses: ``(N, 3)`` rows ``(x, y, heading)``.
+        in_play: ``(N,)`` robots the term applies to and counts (in play, not parked).
+        range_m: Neighbours at or beyond this distance do not count.
+        lane_m: Lateral offset at which a neighbour counts fully.
+
+    Returns:
+        ``(N,)`` sums; 0 where no robot is oncoming.
+    """
+    n = poses.shape[0]
+    out = np.zeros(n)
+    for i in range(n):
+        if not in_play[i]:
+            continue
+        hx, hy = math.cos(poses[i, 2]), math.sin(poses[i, 2])
+        for j in range(n):
+            if j == i or not in_play[j]:
+                continue
+            dx, dy = poses[j, 0] - poses[i, 0], poses[j, 1] - poses[i, 1]
+            distance = math.hypot(dx, dy)
+            facing = hx * math.cos(poses[j, 2]) + hy * math.sin(poses[j, 2]) < ONCOMING_COS
+            if distance >= range_m or hx * dx + hy * dy <= 0.0 or not facing:
+                continue
+            lateral = hx * dy - hy * dx
+            side = min(max(-lateral / lane_m, -1.0), 1.0)
+            out[i] += side * (1.0 - distance / range_m)
+    return out
+
+
 FINISH_CODES = {"park": 0, "remove": 1, "roam": 2}
 """``finish_mode`` as the integer that :func:`step_outcome` takes."""
 
@@ -57,6 +102,7 @@ def step_outcome(
     progress_m: np.ndarray,
     arrived: np.ndarray,
     contacts: np.ndarray,
+    passing: np.ndarray,
     halted: np.ndarray,
     in_deadlock: np.ndarray,
     acted: np.ndarray,
@@ -71,22 +117,23 @@ def step_outcome(
         progress_m: ``(N,)`` progress towards the goal this step.
         arrived: ``(N,)`` arrivals this step.
         contacts: ``(N,)`` contacts begun this step.
+        passing: ``(N,)`` unweighted :func:`passing_side` terms.
         halted: ``(N,)`` the monitor's halt flags.
         in_deadlock: ``(N,)`` the monitor's deadlock flags.
         acted: ``(N,)`` robots that were live agents for the step.
         parked: ``(N,)`` robots parked after the step's arrivals.
-        weights: The five reward weights, in the order of the terms.
+        weights: The six reward weights, in the order of the terms.
         finish_code: :data:`FINISH_CODES` of the finish mode (``park`` ends everyone together
             once all are parked, ``remove`` ends each robot on arrival, ``roam`` never).
         out_of_time: The step reached the time limit (live robots not terminated truncate).
 
     Returns:
         ``(terms, rewards, terminated, truncated, halted, in_deadlock, collided)``: weighted
-        terms ``(N, 5)`` (progress, arrival, collision, time, halt), their sums, and ``(N,)``
-        flags.
+        terms ``(N, 6)`` (progress, arrival, collision, time, halt, passing), their sums,
+        and ``(N,)`` flags.
     """
     n = progress_m.shape[0]
-    terms = np.zeros((n, 5))
+    terms = np.zeros((n, 6))
     rewards = np.zeros(n)
     flags = np.zeros((5, n), dtype=np.bool_)
     all_parked = True
@@ -100,8 +147,9 @@ def step_outcome(
         terms[i, 2] = contacts[i] * weights[2]
         terms[i, 3] = weights[3]
         terms[i, 4] = halted[i] * weights[4]
+        terms[i, 5] = passing[i] * weights[5]
         total = 0.0  # numpy's start value for short sums: the same bits as terms.sum(1)
-        for k in range(5):
+        for k in range(6):
             total += terms[i, k]
         rewards[i] = total
         ended = (finish_code == 0 and all_parked) or (finish_code == 1 and arrived[i])

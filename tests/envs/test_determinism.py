@@ -117,3 +117,24 @@ def test_step_array_is_step_as_arrays() -> None:
         assert step.truncated[rows].tolist() == [truncs[a] for a in live]
         assert step.halted[rows].tolist() == [infos[a]["halted"] for a in live]
     assert envs[0].episode_summary() == envs[1].episode_summary()
+
+
+def _passing_terms(weight: float) -> list[tuple[float, float]]:
+    env = corca_env.parallel_env(
+        "antipodal",
+        scenario_params={"num_robots": 2, "radius_m": 2.0, "jitter_m": 0.3},
+        reward={"passing": weight},
+    )
+    env.reset(seed=3)
+    terms = []
+    for _ in range(40):
+        _, _, _, _, infos = env.step({a: np.array([1.0, 0.0]) for a in env.agents})
+        terms.append(tuple(infos[a]["reward_terms"]["passing"] for a in ("robot_0", "robot_1")))
+    return terms
+
+
+def test_passing_term_is_off_by_default_and_mirrored_for_two_robots_head_on() -> None:
+    assert not any(any(step) for step in _passing_terms(0.0))
+    terms = np.array(_passing_terms(2.0))
+    assert (terms != 0).any()
+    assert (np.sign(terms[:, 0]) == np.sign(terms[:, 1])).all()  # both see the same side

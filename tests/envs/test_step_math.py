@@ -1,6 +1,6 @@
 import numpy as np
 
-from corca_env.envs.step_math import FINISH_CODES, goal_progress, step_outcome
+from corca_env.envs.step_math import FINISH_CODES, goal_progress, passing_side, step_outcome
 
 
 def test_goal_progress_counts_only_robots_still_driving() -> None:
@@ -17,7 +17,7 @@ def test_goal_progress_counts_only_robots_still_driving() -> None:
     assert not progress.any() and not arrived.any()
 
 
-WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05])
+WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05, 0.1])
 
 
 def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tuple[np.ndarray, ...]:
@@ -25,6 +25,7 @@ def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tupl
         np.array([0.05, -0.02, 0.0]),
         np.array([True, True, False]),
         np.array([2, 1, 0]),
+        np.array([0.5, 1.0, 0.0]),
         np.array([True, False, True]),
         np.array([False, False, True]),
         np.array([True, False, True]),
@@ -37,7 +38,7 @@ def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tupl
 
 def test_step_outcome_weighs_each_term_and_zeroes_robots_that_did_not_act() -> None:
     terms, rewards, _, _, halted, in_deadlock, collided = _outcome("roam", [False] * 3)
-    np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05])
+    np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05, 0.05])
     assert not terms[1].any() and rewards[1] == 0.0
     assert rewards[0] == terms[0].sum() and rewards[2] == -0.01 - 0.05
     assert halted.tolist() == [True, False, True]
@@ -53,3 +54,33 @@ def test_step_outcome_ends_episodes_by_finish_mode() -> None:
     _, _, terminated, truncated, *_ = _outcome("remove", [True, True, False], out_of_time=True)
     assert terminated.tolist() == [True, False, False]
     assert truncated.tolist() == [False, False, True]  # never both, never for robots not acting
+
+
+def _passing(lateral_m: float, other_heading: float = np.pi, ahead_m: float = 0.6) -> float:
+    """Robot 0 at the origin heading +x; robot 1 ``ahead_m`` ahead, ``lateral_m`` to its left."""
+    poses = np.array([[0.0, 0.0, 0.0], [ahead_m, lateral_m, other_heading]])
+    return float(passing_side(poses, np.array([True, True]), 2.0, 0.5)[0])
+
+
+def test_passing_side_rewards_oncoming_robots_on_the_right_and_penalizes_the_left() -> None:
+    assert _passing(-0.8) == 0.5  # full side (beyond the lane), half the range away
+    assert _passing(0.8) == -0.5
+    assert _passing(-0.25) == np.float64(0.5) * (1.0 - np.hypot(0.6, 0.25) / 2.0)
+    assert _passing(0.0) == 0.0  # dead ahead: neither side
+    assert _passing(0.8, other_heading=np.pi - 1.0) < 0.0  # facing within 60 deg of head-on
+
+
+def test_passing_side_counts_only_facing_robots_ahead_and_in_range() -> None:
+    assert _passing(0.5, other_heading=0.0) == 0.0  # same direction
+    assert _passing(0.5, other_heading=np.pi / 2) == 0.0  # crossing, not oncoming
+    assert _passing(0.5, ahead_m=-1.0) == 0.0  # behind
+    assert _passing(-0.1, ahead_m=2.0) == 0.0  # out of range
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.5, np.pi]])
+    in_play = np.array([True, False])  # robot 1 parked or out of play: no term either way
+    assert not passing_side(poses, in_play, 2.0, 0.5).any()
+
+
+def test_passing_side_is_mirrored_so_both_robots_agree() -> None:
+    poses = np.array([[0.0, 0.0, 0.0], [1.2, 0.5, np.pi]])  # each has the other on its left
+    terms = passing_side(poses, np.array([True, True]), 2.0, 0.5)
+    np.testing.assert_allclose(terms, [-0.35] * 2)
