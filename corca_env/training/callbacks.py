@@ -6,12 +6,16 @@ report the same numbers; the bar replaces SB3's, which needs ``rich``.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import random
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm import tqdm
 
@@ -35,6 +39,24 @@ def fleet_rates(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
         "deadlocks_per_hour": sum(e["deadlocks"] for e in episodes) / hours,
         "mean_speed_mps": sum(e["mean_speed_mps"] for e in episodes) / len(episodes),
     }
+
+
+@contextlib.contextmanager
+def global_rng_preserved() -> Iterator[None]:
+    """Restore Python's, numpy's and torch's global generators afterwards.
+
+    ``PPO.load`` reseeds all three with the saved model's seed, so an evaluation that loads the
+    model would otherwise change the training's later draws (weights would depend on whether
+    and how often the run evaluates).
+    """
+    # The legacy global numpy state is saved, never drawn from: SB3 seeds it, so it is kept.
+    python_state, numpy_state = random.getstate(), np.random.get_state()  # noqa: NPY002
+    try:
+        with torch.random.fork_rng(devices=[]):
+            yield
+    finally:
+        random.setstate(python_state)
+        np.random.set_state(numpy_state)  # noqa: NPY002
 
 
 class DeadlockEvalCallback(BaseCallback):
@@ -84,7 +106,10 @@ class DeadlockEvalCallback(BaseCallback):
         save_model(self.model, self.model_path)
         everything: list[dict[str, Any]] = []
         for scenario in self.scenarios:
-            episodes = [run_episode(self._task(scenario, k)) for k in range(self.settings.episodes)]
+            with global_rng_preserved():
+                episodes = [
+                    run_episode(self._task(scenario, k)) for k in range(self.settings.episodes)
+                ]
             everything += episodes
             for key, value in fleet_rates(episodes).items():
                 self.logger.record(f"eval/{scenario}/{key}", value)

@@ -3,8 +3,10 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
+import torch
 import yaml
 
 import corca_env
@@ -47,3 +49,19 @@ def test_train_script_saves_resumes_and_the_model_evaluates(tmp_path: Path):
     task = EpisodeTask("crossing", f"sb3:{run / 'model.zip'}", {}, "sb3", 0, 1, {"max_cycles": 15})
     result = run_episode(task)
     assert result["steps"] == 15 and 0.0 <= result["success_rate"] <= 1.0
+
+
+def _weights(run: Path) -> dict[str, Any]:
+    from stable_baselines3 import PPO
+
+    return PPO.load(run / "model.zip", device="cpu").policy.state_dict()
+
+
+@pytest.mark.slow
+def test_periodic_evaluation_does_not_change_the_trained_weights(tmp_path: Path):
+    from corca_env.training.train import main
+
+    assert main([*TINY, "--out", str(tmp_path / "with_eval")]) == 0
+    assert main([*TINY, "--set", "eval.every_steps=0", "--out", str(tmp_path / "without")]) == 0
+    with_eval, without = _weights(tmp_path / "with_eval"), _weights(tmp_path / "without")
+    assert all(torch.equal(with_eval[k], without[k]) for k in with_eval)
