@@ -26,13 +26,14 @@ default:
 
 # The shipped baseline (models/ppo_baseline): copy 0 runs random rooms, copy 1 the walled
 # crossing (walls nearby), copy 2 the 2 m head-on corridor; robots park on arrival; sonar + the
-# 4 nearest perceived neighbours. antipodal_jittered and roaming stay unseen for evaluation.
+# 4 nearest perceived neighbours; the passing-side shaping term (oncoming robots on the right).
+# antipodal_jittered and roaming stay unseen for evaluation.
 random_arena:
   total_timesteps: 3000000
   n_envs: 3
   mix: [crossing, corridor_headon]
   checkpoint_every: 1000000
   observation: {neighbors: 4, frame_stack: 1}
-  reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05}
+  reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05, passing: 0.05}
   ppo: {n_epochs: 10}
   eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}

@@ -3,6 +3,7 @@ mix:
 - crossing
 - corridor_headon
 scenario_params: {}
+copy_params: []
 env: {}
 observation:
   neighbors: 4
@@ -13,6 +14,9 @@ reward:
   collision: -20.0
   time: -0.01
   halt: -0.05
+  passing: 0.05
+  passing_range_m: 2.0
+  passing_lane_m: 0.5
 seed: 0
 total_timesteps: 3000000
 n_envs: 3

@@ -40,6 +40,9 @@ reward:
   collision: -20.0
   time: -0.01
   halt: -0.05
+  passing: 0.05
+  passing_range_m: 2.0
+  passing_lane_m: 0.5
 monitor:
   v_halt_mps: 0.05
   w_halt_radps: 0.2
