@@ -187,7 +187,7 @@ class ObservationConfig:
 
 @dataclass(frozen=True)
 class RewardConfig:
-    """Weights of the named reward terms (each term is reported in ``info["reward_terms"]``).
+    """Weights of the named reward terms (each reported in ``info["reward_terms"]``) and geometry.
 
     Attributes:
         progress: Per metre of progress toward the current goal.

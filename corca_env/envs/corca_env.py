@@ -109,7 +109,9 @@ class CorcaParallelEnv(ParallelEnv):
     :func:`corca_env.parallel_env`.
 
     ## Version History
-    * v0: initial release.
+    * v0: initial release. Later, without a bump (default rewards and trajectories unchanged,
+      bit for bit): the optional ``passing`` reward term, off by default, and its
+      ``reward_terms`` entry.
     """
 
     metadata: dict[str, Any] = {
