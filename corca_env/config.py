@@ -200,8 +200,12 @@ class RewardConfig:
             by its lateral offset (full at ``passing_lane_m``) and nearness (0 at
             ``passing_range_m``).
             A traffic-rule shaping term in the manner of socially aware RL (Chen et al., 2017).
+        clearance: Per control step while the robot's nearest sonar echo (robot or wall) is
+            nearer than ``clearance_m`` (0 = off): ``1 - range / clearance_m``; use a negative
+            weight. A dense warning ahead of the sparse collision term.
         passing_range_m: Oncoming robots farther than this do not count.
         passing_lane_m: Lateral offset at which the passing term is full.
+        clearance_m: Echoes nearer than this count for the clearance term.
     """
 
     progress: float = 1.0
@@ -212,9 +216,11 @@ class RewardConfig:
     passing: float = 0.0
     passing_range_m: float = 2.0
     passing_lane_m: float = 0.5
+    clearance: float = 0.0
+    clearance_m: float = 0.25
 
     def __post_init__(self) -> None:
-        require_positive(self, "reward.", "passing_range_m", "passing_lane_m")
+        require_positive(self, "reward.", "passing_range_m", "passing_lane_m", "clearance_m")
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,13 @@ from pettingzoo import ParallelEnv
 from corca_env.config import EnvConfig
 from corca_env.data_types import EpisodeSetup, ObservationBatch, RobotObservation, StepRecord
 from corca_env.envs import observation as obs_encoding
-from corca_env.envs.step_math import FINISH_CODES, goal_progress, passing_side, step_outcome
+from corca_env.envs.step_math import (
+    FINISH_CODES,
+    clearance_deficit,
+    goal_progress,
+    passing_side,
+    step_outcome,
+)
 from corca_env.geometry import point_segment_distance
 from corca_env.metrics import EpisodeMetrics
 from corca_env.metrics.monitor import steps_for
@@ -23,7 +29,7 @@ from corca_env.sensors.grid import near_pairs
 from corca_env.sensors.neighbors import PerceivedNeighbors, RangePerception
 from corca_env.sensors.sonar import SonarRing
 
-REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt", "passing")
+REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt", "passing", "clearance")
 
 
 class ArrayStep(NamedTuple):
@@ -36,7 +42,7 @@ class ArrayStep(NamedTuple):
         acted: Robots that were live agents for this step, ``(N,)`` bool.
         observations: Flat observations after the step, ``(N, D)`` float32.
         rewards: ``(N,)``, the weighted sum of ``reward_terms``.
-        reward_terms: ``(N, 6)`` weighted terms, columns :data:`REWARD_TERMS`.
+        reward_terms: ``(N, 7)`` weighted terms, columns :data:`REWARD_TERMS`.
         terminated: ``(N,)`` bool.
         truncated: ``(N,)`` bool (never together with ``terminated``).
         halted: ``(N,)`` bool, the monitor's halt flag.
@@ -89,8 +95,9 @@ class CorcaParallelEnv(ParallelEnv):
     ## Rewards
     A weighted sum of named terms, each reported in ``infos[agent]["reward_terms"]``: progress
     (metres closer to the goal), arrival (once per goal), collision (per new contact), time (per
-    step), halt (per step while halted) and passing (per step, oncoming robots passed on the
-    right count up, on the left down; off by default); weights in ``EnvConfig.reward``.
+    step), halt (per step while halted), passing (per step, oncoming robots passed on the
+    right count up, on the left down; off by default) and clearance (per step while the nearest
+    sonar echo is inside ``clearance_m``; off by default); weights in ``EnvConfig.reward``.
 
     ## Starting State
     Starts, goals and the goal schedule come from the scenario, built from ``reset(seed)``'s
@@ -110,8 +117,8 @@ class CorcaParallelEnv(ParallelEnv):
 
     ## Version History
     * v0: initial release. Later, without a bump (default rewards and trajectories unchanged,
-      bit for bit): the optional ``passing`` reward term, off by default, and its
-      ``reward_terms`` entry.
+      bit for bit): the optional ``passing`` and ``clearance`` reward terms, off by default,
+      and their ``reward_terms`` entries.
     """
 
     metadata: dict[str, Any] = {
@@ -155,7 +162,7 @@ class CorcaParallelEnv(ParallelEnv):
         self._reward_weights = np.array(
             [getattr(self.config.reward, term) for term in REWARD_TERMS]
         )
-        self._no_passing = np.zeros(self.num_robots)
+        self._no_shaping = np.zeros(self.num_robots)
         self._master_rng: np.random.Generator | None = None
         self._renderer: Any = None
         # Validate the scenario (and fail early on bad values) with a throw-away draw.
@@ -338,17 +345,20 @@ class CorcaParallelEnv(ParallelEnv):
         self.last_record = record
         flags = self._metrics.update(record)
         out_of_time = self._step_count >= self._max_steps
-        passing = self._no_passing
-        if self.config.reward.passing:
-            passing = passing_side(
-                self._poses, self._active & ~self._parked,
-                self.config.reward.passing_range_m, self.config.reward.passing_lane_m,
-            )  # fmt: skip
-        terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
-            progress, arrived, contacts, passing, flags.halted, flags.in_deadlock, acted, at_goal,
-            self._reward_weights, self._finish_code, out_of_time,
-        )  # fmt: skip
         self._sense()
+        reward = self.config.reward
+        in_play = self._active & ~self._parked
+        passing = clearance = self._no_shaping
+        if reward.passing:
+            passing = passing_side(
+                self._poses, in_play, reward.passing_range_m, reward.passing_lane_m
+            )
+        if reward.clearance:
+            clearance = clearance_deficit(self._sonar_m, in_play, reward.clearance_m)
+        terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
+            progress, arrived, contacts, passing, clearance, flags.halted, flags.in_deadlock,
+            acted, at_goal, self._reward_weights, self._finish_code, out_of_time,
+        )  # fmt: skip
         if out_of_time or terminated.any():
             live = list(self.agents)
             self.agents = [a for a in live if acted[self._agent_index[a]] and not (

@@ -93,6 +93,35 @@ def passing_side(
     return out
 
 
+@numba.njit(cache=True)
+def clearance_deficit(sonar_m: np.ndarray, in_play: np.ndarray, clearance_m: float) -> np.ndarray:
+    """Unweighted clearance term of every robot: how far its nearest echo is inside ``clearance_m``.
+
+    ``1 - nearest / clearance_m`` where the nearest of the robot's sonar ranges is below
+    ``clearance_m``, else 0: a dense warning ahead of a contact, from the robot's own sensing
+    (walls and robots alike), in the manner of CrowdNav's discomfort distance.
+
+    Args:
+        sonar_m: ``(N, 16)`` sonar ranges, metres (measured from the transducers, on the body).
+        in_play: ``(N,)`` robots the term applies to (in play, not parked).
+        clearance_m: Echoes nearer than this count.
+
+    Returns:
+        ``(N,)`` values in ``[0, 1)``; 0 where every echo is at least ``clearance_m`` away.
+    """
+    n = sonar_m.shape[0]
+    out = np.zeros(n)
+    for i in range(n):
+        if not in_play[i]:
+            continue
+        nearest = sonar_m[i, 0]
+        for k in range(1, sonar_m.shape[1]):
+            nearest = min(nearest, sonar_m[i, k])
+        if nearest < clearance_m:
+            out[i] = 1.0 - nearest / clearance_m
+    return out
+
+
 FINISH_CODES = {"park": 0, "remove": 1, "roam": 2}
 """``finish_mode`` as the integer that :func:`step_outcome` takes."""
 
@@ -103,6 +132,7 @@ def step_outcome(
     arrived: np.ndarray,
     contacts: np.ndarray,
     passing: np.ndarray,
+    clearance: np.ndarray,
     halted: np.ndarray,
     in_deadlock: np.ndarray,
     acted: np.ndarray,
@@ -118,22 +148,23 @@ def step_outcome(
         arrived: ``(N,)`` arrivals this step.
         contacts: ``(N,)`` contacts begun this step.
         passing: ``(N,)`` unweighted :func:`passing_side` terms.
+        clearance: ``(N,)`` unweighted :func:`clearance_deficit` terms.
         halted: ``(N,)`` the monitor's halt flags.
         in_deadlock: ``(N,)`` the monitor's deadlock flags.
         acted: ``(N,)`` robots that were live agents for the step.
         parked: ``(N,)`` robots parked after the step's arrivals.
-        weights: The six reward weights, in the order of the terms.
+        weights: The seven reward weights, in the order of the terms.
         finish_code: :data:`FINISH_CODES` of the finish mode (``park`` ends everyone together
             once all are parked, ``remove`` ends each robot on arrival, ``roam`` never).
         out_of_time: The step reached the time limit (live robots not terminated truncate).
 
     Returns:
         ``(terms, rewards, terminated, truncated, halted, in_deadlock, collided)``: weighted
-        terms ``(N, 6)`` (progress, arrival, collision, time, halt, passing), their sums,
-        and ``(N,)`` flags.
+        terms ``(N, 7)`` (progress, arrival, collision, time, halt, passing, clearance),
+        their sums, and ``(N,)`` flags.
     """
     n = progress_m.shape[0]
-    terms = np.zeros((n, 6))
+    terms = np.zeros((n, 7))
     rewards = np.zeros(n)
     flags = np.zeros((5, n), dtype=np.bool_)
     all_parked = True
@@ -148,8 +179,9 @@ def step_outcome(
         terms[i, 3] = weights[3]
         terms[i, 4] = halted[i] * weights[4]
         terms[i, 5] = passing[i] * weights[5]
+        terms[i, 6] = clearance[i] * weights[6]
         total = 0.0  # numpy's start value for short sums: the same bits as terms.sum(1)
-        for k in range(6):
+        for k in range(7):
             total += terms[i, k]
         rewards[i] = total
         ended = (finish_code == 0 and all_parked) or (finish_code == 1 and arrived[i])

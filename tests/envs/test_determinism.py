@@ -138,3 +138,18 @@ def test_passing_term_is_off_by_default_and_mirrored_for_two_robots_head_on() ->
     terms = np.array(_passing_terms(2.0))
     assert (terms != 0).any()
     assert (np.sign(terms[:, 0]) == np.sign(terms[:, 1])).all()  # both see the same side
+
+
+def test_clearance_term_is_off_by_default_and_counts_a_robot_driving_into_a_wall() -> None:
+    def clearance_terms(weight: float) -> np.ndarray:
+        env = corca_env.parallel_env("crossing", reward={"clearance": weight})
+        env.reset(seed=0)
+        terms = []
+        for _ in range(150):  # full speed ahead: the robots reach the walls or each other
+            _, _, _, _, infos = env.step({a: np.array([1.0, 0.0]) for a in env.agents})
+            terms.append([infos[a]["reward_terms"]["clearance"] for a in env.agents])
+        return np.array(terms)
+
+    assert not clearance_terms(0.0).any()
+    terms = clearance_terms(-1.0)
+    assert (terms < 0).any() and (terms >= -1.0).all()

@@ -72,6 +72,7 @@ def test_unknown_config_key_has_dotted_path_and_hint() -> None:
         ({"sonar": {"model": "laser"}}, r"sonar\.model='laser'"),
         ({"finish_mode": "vanish"}, r"finish_mode='vanish'"),
         ({"reward": {"passing_range_m": 0.0}}, r"reward\.passing_range_m=0\.0 is not allowed"),
+        ({"reward": {"clearance_m": -0.1}}, r"reward\.clearance_m=-0\.1 is not allowed"),
         ({"scenario_params": {"radius_m": 0.5}}, r"starts of robot_\d .* overlap"),
         ({"scenario_params": {"wall_margin_m": 0.2}}, r"start of robot_\d .* is inside a wall"),
     ],

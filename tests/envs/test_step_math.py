@@ -1,6 +1,12 @@
 import numpy as np
 
-from corca_env.envs.step_math import FINISH_CODES, goal_progress, passing_side, step_outcome
+from corca_env.envs.step_math import (
+    FINISH_CODES,
+    clearance_deficit,
+    goal_progress,
+    passing_side,
+    step_outcome,
+)
 
 
 def test_goal_progress_counts_only_robots_still_driving() -> None:
@@ -17,7 +23,7 @@ def test_goal_progress_counts_only_robots_still_driving() -> None:
     assert not progress.any() and not arrived.any()
 
 
-WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05, 0.1])
+WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05, 0.1, -0.5])
 
 
 def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tuple[np.ndarray, ...]:
@@ -26,6 +32,7 @@ def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tupl
         np.array([True, True, False]),
         np.array([2, 1, 0]),
         np.array([0.5, 1.0, 0.0]),
+        np.array([0.2, 0.0, 0.4]),
         np.array([True, False, True]),
         np.array([False, False, True]),
         np.array([True, False, True]),
@@ -38,9 +45,9 @@ def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tupl
 
 def test_step_outcome_weighs_each_term_and_zeroes_robots_that_did_not_act() -> None:
     terms, rewards, _, _, halted, in_deadlock, collided = _outcome("roam", [False] * 3)
-    np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05, 0.05])
+    np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05, 0.05, -0.1])
     assert not terms[1].any() and rewards[1] == 0.0
-    assert rewards[0] == terms[0].sum() and rewards[2] == -0.01 - 0.05
+    assert rewards[0] == terms[0].sum() and rewards[2] == -0.01 - 0.05 - 0.2
     assert halted.tolist() == [True, False, True]
     assert in_deadlock.tolist() == [False, False, True]
     assert collided.tolist() == [True, False, False]
@@ -84,3 +91,15 @@ def test_passing_side_is_mirrored_so_both_robots_agree() -> None:
     poses = np.array([[0.0, 0.0, 0.0], [1.2, 0.5, np.pi]])  # each has the other on its left
     terms = passing_side(poses, np.array([True, True]), 2.0, 0.5)
     np.testing.assert_allclose(terms, [-0.35] * 2)
+
+
+def test_clearance_deficit_grows_as_the_nearest_echo_comes_inside_the_clearance() -> None:
+    sonar = np.full((4, 16), 5.0)
+    sonar[0, 3] = 0.1  # one echo well inside 0.25 m
+    sonar[1, 9] = 0.2
+    sonar[2, :] = 0.25  # exactly at the clearance: nothing
+    sonar[3, 0] = 0.05  # parked (not in play): nothing
+    in_play = np.array([True, True, True, False])
+    terms = clearance_deficit(sonar, in_play, 0.25)
+    np.testing.assert_allclose(terms, [0.6, 0.2, 0.0, 0.0])
+    assert not clearance_deficit(np.full((2, 16), 5.0), np.ones(2, dtype=bool), 0.25).any()
