@@ -12,6 +12,7 @@ C-ORCA's speed over ORCA's; then the ablation (deadlocks / mean success per vari
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 from collections import defaultdict
 from multiprocessing import Pool
@@ -28,7 +29,7 @@ SCENARIOS = (
     "doorway",
     "overtaking",
 )
-RULES = ("right_priority", "keep_left", "overtaking", "left_turn", "deadlock_recovery")
+RULES = tuple(f.name for f in dataclasses.fields(RuleSwitches))
 NOISE = {"position_noise_std_m": 0.02, "velocity_noise_std_mps": 0.02}
 
 

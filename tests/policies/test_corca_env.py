@@ -1,15 +1,17 @@
 """C-ORCA in the env: the circular four-way case and the doorway clear; switches turn rules off."""
 
+import dataclasses
 from typing import Any
 
 import pytest
 
 from corca_env.evaluation.rollout import EpisodeTask, run_episode
+from corca_env.policies.corca import RuleSwitches
 
 FOUR_WAY = {"num_robots": 4, "duration_s": 60.0}
 DOORWAY = {"num_robots": 2, "duration_s": 60.0}
 NOISY = {"position_noise_std_m": 0.02, "velocity_noise_std_mps": 0.02}
-RULES = ("right_priority", "keep_left", "overtaking", "left_turn", "deadlock_recovery")
+RULES = tuple(f.name for f in dataclasses.fields(RuleSwitches))
 
 
 def episode(
@@ -58,7 +60,8 @@ def test_doorway_clears_completely_on_omni() -> None:
 @pytest.mark.xfail(
     strict=True,
     reason="diff: the first robot parks at its goal 1.5 m from the door, and its ORCA disc plus "
-    "the other's (0.558 m + 0.438 m + 5 cm clearance) covers every way to the gap",
+    "the other's (0.558 m, 0.508 m squeezing, + 0.438 m + 5 cm clearance) covers every way to "
+    "the gap",
 )
 def test_doorway_clears_completely_on_diff() -> None:
     assert episode("doorway", DOORWAY)["success_rate"] == 1.0

@@ -1,5 +1,6 @@
 """C-ORCA's rules on hand-built situations: who yields, which side, who changes lane, switches."""
 
+import dataclasses
 from collections.abc import Callable
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 from corca_env.config import ConfigError, configs_dir
 from corca_env.data_types import RobotObservation
 from corca_env.policies.base import Policy
-from corca_env.policies.corca import CorcaParams, CorcaPolicy, RuleThresholds
+from corca_env.policies.corca import CorcaParams, CorcaPolicy, RuleSwitches, RuleThresholds
 from corca_env.policies.corca import rules as r
 from corca_env.policies.registry import make_policy
 
@@ -137,10 +138,7 @@ def test_compass_convention_is_antisymmetric() -> None:
 def test_blocked_robot_yields_by_the_compass(
     make_observation: Obs, blocker_x: float, yields: bool
 ) -> None:
-    only = {
-        k: k == "deadlock_recovery"
-        for k in ("right_priority", "keep_left", "overtaking", "left_turn", "deadlock_recovery")
-    }
+    only = {f.name: f.name == "deadlock_recovery" for f in dataclasses.fields(RuleSwitches)}
     policy = CorcaPolicy(CorcaParams.from_dict({"rules": only}))
     obs = pair(
         make_observation, ((0, 0), (0, 0), (5 * np.sign(blocker_x), 0)), ((blocker_x, 0), (0, 0))
@@ -224,3 +222,22 @@ def test_a_robot_held_up_ahead_is_not_overtaken_by_its_queueing_peer() -> None:
     assert not r.overtakers(rel, rel_pos, peer, standing, direction, 0.3, C)[0]  # wants 0.3
     fast = np.array([[0.7, 0.0]])
     assert r.overtakers(rel, rel_pos, fast, standing, direction, 0.3, C)[0]
+
+
+def test_a_robot_stopped_short_of_a_narrow_gap_squeezes_through_slower(
+    make_observation: Obs,
+) -> None:
+    # A 1.06 m passage straight ahead: the diff robot's full-speed ORCA disc (0.438 + 0.05 margin
+    # + 0.07 tracking margin at 0.7 m/s) does not fit, its disc at the squeeze speed does.
+    walls = np.array([[[0.2, 0.53], [3.0, 0.53]], [[0.2, -0.53], [3.0, -0.53]]])
+    obs = make_observation(walls=walls, drive="diff", radius_m=0.438)
+    only = {f.name: f.name == "squeeze" for f in dataclasses.fields(RuleSwitches)}
+    stuck = CorcaPolicy(CorcaParams.from_dict({"rules": {**only, "squeeze": False}}))
+    assert np.hypot(*stuck.desired_velocity(obs)) < TH.block_speed_mps
+    policy = CorcaPolicy(CorcaParams.from_dict({"rules": only}))
+    for step in range(int(TH.squeeze_time_s / obs.dt_s) + 2):
+        velocity = policy.desired_velocity(obs)
+        assert velocity[0] > TH.block_speed_mps and abs(velocity[1]) < 1e-9  # straight through
+        assert np.hypot(*velocity) <= TH.squeeze_speed_mps + 1e-9
+        if step == 0:
+            assert policy._controller.timers[0, 2] == TH.squeeze_time_s  # the squeeze lasts

@@ -24,6 +24,9 @@ class RuleSwitches:
         left_turn: Rotate the preferred velocity left while, kept, it would collide within the
             time horizon with a robot not travelling the same way (head-on, crossing, standing).
         deadlock_recovery: A robot blocked for a while yields by the compass convention.
+        squeeze: A robot that ORCA stops short of a gap plans, for a while, at a lower speed
+            with the smaller tracking margin that speed needs on ``diff`` (NH-ORCA's margin is
+            the speed limit times the control step), if that lets it move.
     """
 
     right_priority: bool = True
@@ -31,6 +34,7 @@ class RuleSwitches:
     overtaking: bool = True
     left_turn: bool = True
     deadlock_recovery: bool = True
+    squeeze: bool = True
 
 
 @dataclass(frozen=True)
@@ -66,6 +70,9 @@ class RuleThresholds:
         yield_time_s: A yielding robot backs away for this long.
         yield_speed_mps: Speed of the back-away manoeuvre.
         compass_deadband_m: The compass convention compares x, or y when ``|dx|`` is below this.
+        squeeze_speed_mps: Speed limit while squeezing.
+        squeeze_time_s: A squeeze, once begun, lasts this long (a robot inside the full-speed
+            disc would otherwise be pushed straight back out of the gap).
         robot_clearance_m: Extra clearance kept from other robots (added to their perceived
             radius in every rule and in ORCA); walls keep ORCA's own margin, so that narrow
             doorways stay passable.
@@ -92,6 +99,8 @@ class RuleThresholds:
     yield_time_s: float = 3.0
     yield_speed_mps: float = 0.35
     compass_deadband_m: float = 0.1
+    squeeze_speed_mps: float = 0.2
+    squeeze_time_s: float = 3.0
     robot_clearance_m: float = 0.05
 
     def __post_init__(self) -> None:

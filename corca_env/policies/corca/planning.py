@@ -3,7 +3,8 @@
 Each row is one robot and is computed from that row's own state, goal and perceived neighbours
 alone (plus its own rule state), so the team kernel is exactly ``n`` decentralized controllers.
 Rule state per robot: ``lanes[i] = (start_x, start_y, goal_x, goal_y)`` of the keep-left lane
-(valid where ``has_lane[i]``), ``timers[i] = (blocked_s, yield_s)`` and ``yield_dirs[i]``.
+(valid where ``has_lane[i]``), ``timers[i] = (blocked_s, yield_s, squeeze_s)`` and
+``yield_dirs[i]``.
 """
 
 from __future__ import annotations
@@ -301,6 +302,58 @@ def advance_recovery(
 
 
 @njit(cache=True)
+def squeezed(
+    position: np.ndarray,
+    velocity: np.ndarray,
+    pref: np.ndarray,
+    squeeze_radius: float,
+    squeeze_speed: float,
+    new: np.ndarray,
+    neighbors: np.ndarray,
+    shares: np.ndarray,
+    vertices: np.ndarray,
+    links: np.ndarray,
+    orca: tuple[float, int, float, float],
+    dt: float,
+    c: RuleConstants,
+) -> np.ndarray:
+    """The squeeze rule: ORCA's answer at the squeeze speed and radius where the full one stops.
+
+    A robot is stopped short when it wants to move (preference above ``block_speed_mps``) and
+    ORCA's full-speed answer ``new`` is below that speed. At the lower speed limit the ``diff``
+    tracking error, and with it the planning radius, is smaller
+    (:func:`~corca_env.policies.drive.tracking_error_bound`), which can open a gap that the
+    full-speed disc does not fit. Returns that answer if it moves, else ``new`` unchanged.
+
+    Args:
+        position: ``(2,)`` own position.
+        velocity: ``(2,)`` own velocity.
+        pref: ``(2,)`` the shaped preferred velocity.
+        squeeze_radius: Planning radius at ``squeeze_speed``.
+        squeeze_speed: Speed limit while squeezing.
+        new: ``(2,)`` ORCA's full-speed answer.
+        neighbors: ``(k, 5)`` perceived neighbours, absolute positions, clearance included.
+        shares: ``(k,)`` the rules' shares.
+        vertices: Obstacle vertices (:class:`~corca_env.policies.orca.lines.ObstacleSet`).
+        links: Obstacle links, same.
+        orca: ``(neighbor_dist, max_neighbors, time_horizon, time_horizon_obst)``.
+        dt: Control step, seconds.
+        c: Rule thresholds.
+    """
+    slow = c.block_speed_mps
+    if math.hypot(pref[0], pref[1]) <= slow or math.hypot(new[0], new[1]) >= slow:
+        return new
+    neighbor_dist, max_neighbors, time_horizon, time_horizon_obst = orca
+    vx, vy = compute_new_velocity(
+        position, velocity, pref, squeeze_radius, squeeze_speed, neighbors, shares, vertices,
+        links, neighbor_dist, max_neighbors, time_horizon, time_horizon_obst, dt,
+    )  # fmt: skip
+    if math.hypot(vx, vy) < slow:
+        return new
+    return np.array([vx, vy])
+
+
+@njit(cache=True)
 def corca_velocities(
     positions: np.ndarray,
     velocities: np.ndarray,
@@ -312,6 +365,7 @@ def corca_velocities(
     neighbors: np.ndarray,
     counts: np.ndarray,
     radii: np.ndarray,
+    squeeze_radii: np.ndarray,
     walls: np.ndarray,
     vertices: np.ndarray,
     links: np.ndarray,
@@ -339,6 +393,7 @@ def corca_velocities(
         neighbors: Same.
         counts: Same.
         radii: Same.
+        squeeze_radii: ``(n,)`` ORCA planning radii at ``squeeze_speed_mps`` (:func:`squeezed`).
         walls: ``(m, 4)`` known wall segments ``(ax, ay, bx, by)``, for the yield direction.
         vertices: Obstacle vertices (:class:`~corca_env.policies.orca.lines.ObstacleSet`).
         links: Obstacle links, same.
@@ -367,11 +422,24 @@ def corca_velocities(
         absolute = neighbors[i, :m].copy()
         absolute[:, 0] += positions[i, 0]
         absolute[:, 1] += positions[i, 1]
+        squeezing = timers[i, 2] > 0.0
+        radius, speed = radii[i], max_speeds[i]
+        if squeezing:
+            timers[i, 2] -= dt
+            radius, speed = squeeze_radii[i], min(speed, c.squeeze_speed_mps)
         new[i, 0], new[i, 1] = compute_new_velocity(
-            positions[i], velocities[i], prefs[i], radii[i], max_speeds[i], absolute,
-            shares[i, :m], vertices, links, neighbor_dist, max_neighbors, time_horizon,
-            time_horizon_obst, dt,
+            positions[i], velocities[i], prefs[i], radius, speed, absolute, shares[i, :m],
+            vertices, links, neighbor_dist, max_neighbors, time_horizon, time_horizon_obst, dt,
         )  # fmt: skip
+        if on.squeeze and not squeezing and squeeze_radii[i] < radii[i]:
+            squeeze = squeezed(
+                positions[i], velocities[i], prefs[i], squeeze_radii[i],
+                min(speed, c.squeeze_speed_mps), new[i], absolute, shares[i, :m], vertices,
+                links, orca, dt, c,
+            )  # fmt: skip
+            if squeeze[0] != new[i, 0] or squeeze[1] != new[i, 1]:
+                new[i] = squeeze
+                timers[i, 2] = c.squeeze_time_s
     if on.deadlock_recovery:
         advance_recovery(
             positions, at_goal, pref0s, velocities, new, directions, neighbors, counts, radii,

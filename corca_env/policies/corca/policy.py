@@ -20,9 +20,10 @@ class CorcaController:
 
     Each step, per robot and from that robot's inputs only: classify the neighbours, set the
     per-pair shares (right priority, overtaking), shape the preferred velocity (keep-left lane,
-    overtaking lane change, left turn), solve ORCA with those shares
-    (:mod:`.planning`, :mod:`.rules`), then advance deadlock recovery. The rule state (lane,
-    block and yield timers) is one row per robot, cleared by :meth:`reset`.
+    overtaking lane change, left turn), solve ORCA with those shares (slower, with the smaller
+    margin, where it stops short: squeeze) (:mod:`.planning`, :mod:`.rules`), then advance
+    deadlock recovery. The rule state (lane; block, yield and squeeze timers) is one row per
+    robot, cleared by :meth:`reset`.
 
     Args:
         params: C-ORCA settings.
@@ -44,7 +45,7 @@ class CorcaController:
         """Fresh rule state for ``count`` robots (C-ORCA draws no random numbers)."""
         self.lanes = np.zeros((count, 4))
         self.has_lane = np.zeros(count, dtype=bool)
-        self.timers = np.zeros((count, 2))
+        self.timers = np.zeros((count, 3))
         self.yield_dirs = np.zeros((count, 2))
         self._walls.clear()
 
@@ -92,13 +93,15 @@ class CorcaController:
         o = self.params.orca
         max_speeds = max_speeds_mps if o.max_speed is None else np.full(len(positions), o.max_speed)
         radii = planning_radius(o, radii_m, max_speeds, drive, dt_s)
+        squeeze_speeds = np.minimum(max_speeds, self.params.thresholds.squeeze_speed_mps)
+        squeeze_radii = planning_radius(o, radii_m, squeeze_speeds, drive, dt_s)
         pref0s = seek_velocities(o, positions, goals, max_speeds, radii, radii_m, walls, walls_near)
         obstacles = self._walls.get(walls)
         segments = np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4)
         new = corca_velocities(
             positions, velocities, goals, headings, at_goal, pref0s, max_speeds, neighbors,
-            counts, radii, segments, obstacles.vertices, obstacles.links, self._orca, dt_s,
-            self._flags, self._constants, lanes, has_lane, timers, yield_dirs,
+            counts, radii, squeeze_radii, segments, obstacles.vertices, obstacles.links,
+            self._orca, dt_s, self._flags, self._constants, lanes, has_lane, timers, yield_dirs,
         )  # fmt: skip
         if rows is not None:
             for whole, part in zip(

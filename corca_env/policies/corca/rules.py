@@ -69,6 +69,8 @@ class RuleConstants(NamedTuple):
     yield_time_s: float
     yield_speed_mps: float
     compass_deadband_m: float
+    squeeze_speed_mps: float
+    squeeze_time_s: float
     robot_clearance_m: float
 
 
@@ -80,6 +82,7 @@ class RuleFlags(NamedTuple):
     overtaking: bool
     left_turn: bool
     deadlock_recovery: bool
+    squeeze: bool
 
 
 def constants(th: RuleThresholds) -> RuleConstants:
@@ -106,6 +109,8 @@ def constants(th: RuleThresholds) -> RuleConstants:
         yield_time_s=th.yield_time_s,
         yield_speed_mps=th.yield_speed_mps,
         compass_deadband_m=th.compass_deadband_m,
+        squeeze_speed_mps=th.squeeze_speed_mps,
+        squeeze_time_s=th.squeeze_time_s,
         robot_clearance_m=th.robot_clearance_m,
     )
 
@@ -118,6 +123,7 @@ def flags(switches: RuleSwitches) -> RuleFlags:
         overtaking=switches.overtaking,
         left_turn=switches.left_turn,
         deadlock_recovery=switches.deadlock_recovery,
+        squeeze=switches.squeeze,
     )
 
 
