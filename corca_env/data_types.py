@@ -37,6 +37,7 @@ class RobotObservation:
         max_speed_mps: Own speed limit.
         max_turn_rate_radps: Own turn-rate limit.
         max_accel_mps2: Own linear acceleration bound.
+        max_turn_accel_radps2: Own angular acceleration bound.
         drive: ``diff`` or ``omni``.
         dt_s: Control step.
         flat: The same observation as the env's flat RL vector (frames stacked), so that learned
@@ -57,6 +58,7 @@ class RobotObservation:
     max_speed_mps: float
     max_turn_rate_radps: float
     max_accel_mps2: float
+    max_turn_accel_radps2: float
     drive: str
     dt_s: float
     flat: np.ndarray | None = None
@@ -88,6 +90,7 @@ class ObservationBatch:
         max_speeds_mps: ``(n,)``.
         max_turn_rates_radps: ``(n,)``.
         max_accels_mps2: ``(n,)``.
+        max_turn_accels_radps2: ``(n,)``.
         drive: ``diff`` or ``omni``.
         dt_s: Control step.
         flat: ``(n, F)`` the flat RL vectors.
@@ -110,6 +113,7 @@ class ObservationBatch:
     max_speeds_mps: np.ndarray
     max_turn_rates_radps: np.ndarray
     max_accels_mps2: np.ndarray
+    max_turn_accels_radps2: np.ndarray
     drive: str
     dt_s: float
     flat: np.ndarray
@@ -131,6 +135,7 @@ class ObservationBatch:
             max_speed_mps=float(self.max_speeds_mps[i]),
             max_turn_rate_radps=float(self.max_turn_rates_radps[i]),
             max_accel_mps2=float(self.max_accels_mps2[i]),
+            max_turn_accel_radps2=float(self.max_turn_accels_radps2[i]),
             drive=self.drive,
             dt_s=self.dt_s,
             flat=self.flat[i],

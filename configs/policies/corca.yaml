@@ -35,7 +35,8 @@ thresholds:
   behind_deg: 30.0            # "behind": bearing within this of 180 deg
   overtake_range_m: 3.0
   overtake_clearance_m: 0.2   # lane change done once the lateral gap exceeds radii + this
-  overtake_angle_deg: 30.0    # the overtaker heads this far off its direction, to its passing side
+  overtake_angle_deg: 30.0    # the overtaker heads at least this far off its direction, to its
+                              # passing side (steeper where 30 deg would not clear the target)
   lane_offset_m: 0.3
   lane_lookahead_m: 1.5
   lane_range_m: 3.0

@@ -557,6 +557,7 @@ class CorcaParallelEnv(ParallelEnv):
             max_speeds_mps=limits.max_speed_mps[rows].copy(),
             max_turn_rates_radps=limits.max_turn_rate_radps[rows].copy(),
             max_accels_mps2=limits.max_accel_mps2[rows].copy(),
+            max_turn_accels_radps2=limits.max_turn_accel_radps2[rows].copy(),
             drive=self.config.robot.drive,
             dt_s=self.config.sim.dt_s,
             flat=self._frames[rows].copy(),

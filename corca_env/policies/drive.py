@@ -5,7 +5,10 @@ Env action semantics: on ``omni`` the action ``a`` is the body-frame velocity
 with ``v`` forward and ``w`` counter-clockwise. On ``diff`` a holonomic velocity ``u`` is tracked
 by turning towards it (in place while the heading error exceeds ``turn_in_place_rad``) and driving
 at ``|u| cos(error)``, as in NH-ORCA / navground: the planner's disc is enlarged by the tracking
-error this causes (:func:`tracking_error_bound`).
+error this causes (:func:`tracking_error_bound`). The turn rate is capped so that the robot can
+still brake to a stop at the wanted heading under its angular acceleration bound: without the
+cap a full-rate turn overshoots by up to 36 degrees and swings back, sweeping the footprint's
+corners about.
 """
 
 from __future__ import annotations
@@ -74,6 +77,7 @@ def velocity_to_action(
         np.array([observation.heading_rad]),
         np.array([observation.max_speed_mps]),
         np.array([observation.max_turn_rate_radps]),
+        np.array([observation.max_turn_accel_radps2]),
         observation.dt_s,
         observation.drive,
         turn_in_place_rad,
@@ -87,6 +91,7 @@ def velocities_to_actions(
     headings_rad: np.ndarray,
     max_speeds_mps: np.ndarray,
     max_turn_rates_radps: np.ndarray,
+    max_turn_accels_radps2: np.ndarray,
     dt_s: float,
     drive: str,
     turn_in_place_rad: float = TURN_IN_PLACE_RAD,
@@ -96,9 +101,10 @@ def velocities_to_actions(
 
     ``omni``: the velocity rotated into the body frame, divided by the speed limit and clipped
     to the unit disc. ``diff``: zero for a zero velocity; otherwise
-    ``w = clip(err / (heading_steps * dt), +-max_turn_rate)`` with ``err`` the heading error in
-    ``[-pi, pi)``, and ``v = 0`` if ``|err| > turn_in_place_rad`` else
-    ``min(|u| cos(err), max_speed)`` (never backwards). Rows are independent.
+    ``w = clip(err / (heading_steps * dt), +-min(max_turn_rate, sqrt(2 max_turn_accel |err|)))``
+    with ``err`` the heading error in ``[-pi, pi)`` (the square root is the fastest turn that can
+    still brake to a stop at the wanted heading), and ``v = 0`` if ``|err| > turn_in_place_rad``
+    else ``min(|u| cos(err), max_speed)`` (never backwards). Rows are independent.
 
     Raises:
         ValueError: On an unknown drive.
@@ -111,6 +117,7 @@ def velocities_to_actions(
             np.ascontiguousarray(headings_rad, dtype=np.float64),
             np.ascontiguousarray(max_speeds_mps, dtype=np.float64),
             np.ascontiguousarray(max_turn_rates_radps, dtype=np.float64),
+            np.ascontiguousarray(max_turn_accels_radps2, dtype=np.float64),
             float(dt_s),
             drive == "omni",
             float(turn_in_place_rad),
@@ -125,6 +132,7 @@ def _track(
     headings: np.ndarray,
     max_speeds: np.ndarray,
     max_turn_rates: np.ndarray,
+    max_turn_accels: np.ndarray,
     dt_s: float,
     omni: bool,
     turn_in_place_rad: float,
@@ -145,7 +153,9 @@ def _track(
             continue
         err = (math.atan2(uy, ux) - headings[i] + math.pi) % (2.0 * math.pi) - math.pi
         limit = max_turn_rates[i]
-        turn = min(max(err / (heading_steps * dt_s), -limit), limit)
+        brake = math.sqrt(2.0 * max_turn_accels[i] * abs(err)) if err != 0.0 else 0.0
+        cap = min(limit, brake)
+        turn = min(max(err / (heading_steps * dt_s), -cap), cap)
         forward = 0.0 if abs(err) > turn_in_place_rad else max(0.0, speed * math.cos(err))
         actions[i, 0] = min(forward, max_speeds[i]) / max_speeds[i]
         actions[i, 1] = turn / limit

@@ -25,6 +25,7 @@ def observation(**overrides: Any) -> RobotObservation:
         "max_speed_mps": 0.7,
         "max_turn_rate_radps": 4.0,
         "max_accel_mps2": 0.5,
+        "max_turn_accel_radps2": np.inf,  # no angular lag unless a test sets one
         "drive": "omni",
         "dt_s": 0.1,
     }

@@ -53,15 +53,6 @@ def test_doorway_is_serialized_without_deadlock(drive: str) -> None:
     assert result["goals_reached"] >= 1  # one robot went through while the other gave way
 
 
-def test_doorway_clears_completely_on_omni() -> None:
-    assert episode("doorway", DOORWAY, robot={"drive": "omni"})["success_rate"] == 1.0
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="diff: the first robot parks at its goal 1.5 m from the door, and its ORCA disc plus "
-    "the other's (0.558 m, 0.508 m squeezing, + 0.438 m + 5 cm clearance) covers every way to "
-    "the gap",
-)
-def test_doorway_clears_completely_on_diff() -> None:
-    assert episode("doorway", DOORWAY)["success_rate"] == 1.0
+@pytest.mark.parametrize("drive", ["diff", "omni"])
+def test_doorway_clears_completely(drive: str) -> None:
+    assert episode("doorway", DOORWAY, robot={"drive": drive})["success_rate"] == 1.0

@@ -1,6 +1,7 @@
 """C-ORCA's rules on hand-built situations: who yields, which side, who changes lane, switches."""
 
 import dataclasses
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -241,3 +242,18 @@ def test_a_robot_stopped_short_of_a_narrow_gap_squeezes_through_slower(
         assert np.hypot(*velocity) <= TH.squeeze_speed_mps + 1e-9
         if step == 0:
             assert policy._controller.timers[0, 2] == TH.squeeze_time_s  # the squeeze lasts
+
+
+def test_the_lane_change_steepens_only_where_the_slight_angle_would_not_clear_the_target() -> None:
+    from corca_env.policies.corca.planning import lane_change_angle
+
+    direction, combined, passing = np.array([1.0, 0.0]), np.array([1.0]), np.array([True])
+    far = lane_change_angle(direction, np.array([[3.0, 0.0]]), combined, passing, 1.0, C)
+    assert far == C.overtake_angle_rad  # 1.2 m aside over 3 m ahead: 22 deg, the slight 30 do
+    abreast = np.array([[1.0, 0.45]])  # a parked robot 1 m ahead, 0.45 m to the left
+    steep = lane_change_angle(direction, abreast, combined, passing, 1.0, C)
+    assert steep == pytest.approx(math.atan2(0.45 + 1.0 + TH.overtake_clearance_m, 1.0))
+    right = lane_change_angle(direction, abreast, combined, passing, -1.0, C)
+    assert right == pytest.approx(math.atan2(-0.45 + 1.0 + TH.overtake_clearance_m, 1.0))
+    beside = lane_change_angle(direction, np.array([[0.01, 0.5]]), combined, passing, 1.0, C)
+    assert beside == pytest.approx(math.pi / 2, abs=0.02)  # never more than square to the path

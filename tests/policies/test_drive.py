@@ -89,3 +89,22 @@ def test_one_step_of_the_diff_controller_stays_within_the_bound(make_observation
             dx, dy = v * dt * math.cos(heading), v * dt * math.sin(heading)
         worst = max(worst, math.hypot(dx - u[0] * dt, dy - u[1] * dt))
     assert worst <= bound + 1e-12
+
+
+def test_diff_turns_no_faster_than_it_can_brake_to_the_wanted_heading(
+    make_observation: Obs,
+) -> None:
+    accel = math.radians(90.0)  # the Pioneer's turn-acceleration bound
+    obs = make_observation(drive="diff", max_turn_rate_radps=math.radians(100.0))
+    braking = make_observation(
+        drive="diff", max_turn_rate_radps=math.radians(100.0), max_turn_accel_radps2=accel
+    )
+    for err in (0.05, 0.3, 1.0, 2.5):
+        u = (0.5 * math.cos(err), 0.5 * math.sin(err))
+        free_turn = min(err / 0.2, math.radians(100.0)) / math.radians(100.0)
+        assert velocity_to_action(u, obs)[1] == pytest.approx(free_turn)
+        capped = min(free_turn, math.sqrt(2 * accel * err) / math.radians(100.0))
+        assert velocity_to_action(u, braking)[1] == pytest.approx(capped)
+    # 0.3 rad to go at most at 0.97 rad/s, not the 1.5 rad/s that err / (2 dt) asks for
+    turn = velocity_to_action((math.cos(0.3), math.sin(0.3)), braking)[1] * math.radians(100.0)
+    assert turn == pytest.approx(math.sqrt(2 * accel * 0.3)) and turn < 0.3 / 0.2

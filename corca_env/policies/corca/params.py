@@ -57,8 +57,9 @@ class RuleThresholds:
         overtake_range_m: Overtaking is considered for robots closer than this (centres).
         overtake_clearance_m: The overtaker keeps changing lane until the slower robot's lateral
             offset exceeds the combined ORCA radius plus this.
-        overtake_angle_deg: The overtaker heads this far off its direction of travel, to the passing
-            side.
+        overtake_angle_deg: The overtaker heads at least this far off its direction of travel, to
+            the passing side; steeper (up to 90 deg) where this would not clear the target by
+            the combined radius plus ``overtake_clearance_m`` (:func:`.planning.lane_change_angle`).
         lane_offset_m: Keep-left lane, metres left of the line from where the goal was taken to it.
         lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
         lane_range_m: The lane is used while a robot that is not moving the same way is closer.

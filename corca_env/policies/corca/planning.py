@@ -69,6 +69,34 @@ def passing_side(
 
 
 @njit(cache=True)
+def lane_change_angle(
+    direction: np.ndarray,
+    rel_pos: np.ndarray,
+    combined: np.ndarray,
+    passing: np.ndarray,
+    side: float,
+    c: RuleConstants,
+) -> float:
+    """How far off its direction of travel an overtaker heads: at least ``overtake_angle_deg``.
+
+    Steeper where that slight angle would not clear the nearest overtake target: the heading
+    then aims at the point beside it, ``combined + overtake_clearance_m`` to the passing
+    ``side`` of its centre (at most 90 degrees). A robot abreast of a parked one thus steps out
+    sideways instead of steering into it.
+    """
+    nearest, nearest_dist = -1, np.inf
+    for j in range(rel_pos.shape[0]):
+        dist = math.hypot(rel_pos[j, 0], rel_pos[j, 1])
+        if passing[j] and dist < nearest_dist:
+            nearest, nearest_dist = j, dist
+    along = rel_pos[nearest, 0] * direction[0] + rel_pos[nearest, 1] * direction[1]
+    lateral = rel_pos[nearest, 1] * direction[0] - rel_pos[nearest, 0] * direction[1]
+    aside = side * lateral + combined[nearest] + c.overtake_clearance_m
+    needed = math.atan2(aside, max(along, 1e-9))
+    return min(max(needed, c.overtake_angle_rad), 0.5 * math.pi)
+
+
+@njit(cache=True)
 def shape_preference(
     pref0: np.ndarray,
     position: np.ndarray,
@@ -106,7 +134,8 @@ def shape_preference(
         passing = overtake_targets(rel, rel_pos, neighbor_vel, direction, speed, combined, c)
         if passing.any():
             side = passing_side(position, direction, rel, rel_pos, combined, passing, radius, walls)
-            pref = rotate(direction, side * c.overtake_angle_rad) * speed
+            angle = lane_change_angle(direction, rel_pos, combined, passing, side, c)
+            pref = rotate(direction, side * angle) * speed
         if overtaken:
             own = max(math.hypot(velocity[0], velocity[1]), c.moving_mps)
             pref = pref * min(1.0, own / max(speed, 1e-12))

@@ -223,6 +223,7 @@ class OrcaBatchPolicy:
             batch.headings_rad,
             batch.max_speeds_mps,
             batch.max_turn_rates_radps,
+            batch.max_turn_accels_radps2,
             batch.dt_s,
             batch.drive,
         )
