@@ -23,7 +23,6 @@ rules:                        # each rule can be switched off alone
   left_turn: true             # rotate the preference left while it breaks a half-plane
   deadlock_recovery: true     # blocked robots yield by the compass convention
   squeeze: true               # stopped short of a gap: plan slower, with the smaller diff margin
-  turn_guard: true            # diff: no turn that sweeps the own footprint into a neighbour's disc
 
 thresholds:
   yield_share: 0.8            # share in a conflict one gives way in (0.5 otherwise; never below)
