@@ -34,6 +34,8 @@ class RobotObservation:
             first; relative position and velocity are in the world frame.
         walls: Known wall segments near the robot, shape ``(m, 2, 2)`` (endpoints, world frame).
         radius_m: Own bounding-disc radius about the centre of rotation.
+        footprint_body_m: Own footprint box ``(x_min, x_max, y_min, y_max)`` in the body frame
+            (origin at the centre of rotation, x forward).
         max_speed_mps: Own speed limit.
         max_turn_rate_radps: Own turn-rate limit.
         max_accel_mps2: Own linear acceleration bound.
@@ -55,6 +57,7 @@ class RobotObservation:
     neighbors: np.ndarray
     walls: np.ndarray
     radius_m: float
+    footprint_body_m: np.ndarray
     max_speed_mps: float
     max_turn_rate_radps: float
     max_accel_mps2: float
@@ -87,6 +90,7 @@ class ObservationBatch:
         walls: ``(W, 2, 2)`` the known wall map.
         walls_near: ``(n, W)`` bool: the walls within each robot's wall range.
         radii_m: ``(n,)``.
+        footprints_body_m: ``(n, 4)`` footprint boxes, as :attr:`RobotObservation.footprint_body_m`.
         max_speeds_mps: ``(n,)``.
         max_turn_rates_radps: ``(n,)``.
         max_accels_mps2: ``(n,)``.
@@ -110,6 +114,7 @@ class ObservationBatch:
     walls: np.ndarray
     walls_near: np.ndarray
     radii_m: np.ndarray
+    footprints_body_m: np.ndarray
     max_speeds_mps: np.ndarray
     max_turn_rates_radps: np.ndarray
     max_accels_mps2: np.ndarray
@@ -132,6 +137,7 @@ class ObservationBatch:
             neighbors=self.neighbors[i, : self.neighbor_counts[i]],
             walls=self.walls[self.walls_near[i]],
             radius_m=float(self.radii_m[i]),
+            footprint_body_m=self.footprints_body_m[i],
             max_speed_mps=float(self.max_speeds_mps[i]),
             max_turn_rate_radps=float(self.max_turn_rates_radps[i]),
             max_accel_mps2=float(self.max_accels_mps2[i]),

@@ -23,6 +23,8 @@ rules:                        # each rule can be switched off alone
   left_turn: true             # rotate the preference left while it breaks a half-plane
   deadlock_recovery: true     # blocked robots yield by the compass convention
   squeeze: true               # stopped short of a gap: plan slower, with the smaller diff margin
+  turn_guard: true            # diff: no turn that sweeps the own footprint into a neighbour's disc;
+                              # move along the own axis instead
 
 thresholds:
   yield_share: 0.8            # share in a conflict one gives way in (0.5 otherwise; never below)

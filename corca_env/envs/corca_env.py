@@ -156,6 +156,10 @@ class CorcaParallelEnv(ParallelEnv):
         self.observation_spaces = dict.fromkeys(self.possible_agents, self._observation_space)
         self.action_spaces = dict.fromkeys(self.possible_agents, self._action_space)
         self._corners = footprint_corners(self.config.robot)
+        self._footprint = np.array(
+            [self._corners[:, 0].min(), self._corners[:, 0].max(),
+             self._corners[:, 1].min(), self._corners[:, 1].max()]
+        )  # fmt: skip
         self._sonar = SonarRing(self.config.sonar)
         self._perception = RangePerception(self.config.perception)
         self._finish_code = FINISH_CODES[self.config.finish_mode]
@@ -554,6 +558,7 @@ class CorcaParallelEnv(ParallelEnv):
             walls=walls,
             walls_near=near,
             radii_m=self._radii[rows].copy(),
+            footprints_body_m=np.tile(self._footprint, (len(agents), 1)),
             max_speeds_mps=limits.max_speed_mps[rows].copy(),
             max_turn_rates_radps=limits.max_turn_rate_radps[rows].copy(),
             max_accels_mps2=limits.max_accel_mps2[rows].copy(),

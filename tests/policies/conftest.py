@@ -22,6 +22,7 @@ def observation(**overrides: Any) -> RobotObservation:
         "neighbors": np.zeros((0, 5)),
         "walls": np.zeros((0, 2, 2)),
         "radius_m": 0.402,
+        "footprint_body_m": np.array([-0.313, 0.313, -0.2525, 0.2525]),
         "max_speed_mps": 0.7,
         "max_turn_rate_radps": 4.0,
         "max_accel_mps2": 0.5,

@@ -27,6 +27,9 @@ class RuleSwitches:
         squeeze: A robot that ORCA stops short of a gap plans, for a while, at a lower speed
             with the smaller tracking margin that speed needs on ``diff`` (NH-ORCA's margin is
             the speed limit times the control step), if that lets it move.
+        turn_guard: On ``diff``, refuse a turn that would sweep the own footprint into a
+            neighbour's bounding disc and move along the own axis instead
+            (:mod:`.close_quarters`).
     """
 
     right_priority: bool = True
@@ -35,6 +38,7 @@ class RuleSwitches:
     left_turn: bool = True
     deadlock_recovery: bool = True
     squeeze: bool = True
+    turn_guard: bool = True
 
 
 @dataclass(frozen=True)

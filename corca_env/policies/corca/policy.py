@@ -7,6 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from corca_env.data_types import ObservationBatch, RobotObservation
+from corca_env.policies.corca.close_quarters import guard_turns
 from corca_env.policies.corca.params import CorcaParams
 from corca_env.policies.corca.planning import corca_velocities
 from corca_env.policies.corca.rules import constants, flags
@@ -137,7 +138,21 @@ class CorcaPolicy:
 
     def act(self, observation: RobotObservation) -> np.ndarray:
         """Normalized action, shape ``(2,)``, in ``[-1, 1]``."""
-        return velocity_to_action(self.desired_velocity(observation), observation)
+        velocity = self.desired_velocity(observation)
+        action = velocity_to_action(velocity, observation)
+        if not (self.params.rules.turn_guard and observation.drive == "diff"):
+            return action
+        neighbors = np.array(observation.neighbors, dtype=np.float64).reshape(1, -1, 5)
+        return guard_turns(
+            action.reshape(1, 2), velocity.reshape(1, 2), np.array([observation.heading_rad]),
+            np.array([observation.turn_rate_radps]),
+            np.array([observation.max_turn_accel_radps2]),
+            np.array([observation.max_speed_mps]),
+            np.array([observation.max_turn_rate_radps]), neighbors,
+            np.array([neighbors.shape[1]], dtype=np.int64),
+            np.asarray(observation.footprint_body_m, dtype=np.float64).reshape(1, 4),
+            observation.dt_s,
+        )[0]  # fmt: skip
 
     def desired_velocity(self, observation: RobotObservation) -> np.ndarray:
         """C-ORCA's new world-frame velocity for this robot (before drive tracking)."""
@@ -202,7 +217,7 @@ class CorcaBatchPolicy:
             batch.at_goal, batch.neighbors, batch.neighbor_counts, batch.walls, batch.radii_m,
             batch.max_speeds_mps, batch.drive, batch.dt_s, rows, batch.walls_near,
         )  # fmt: skip
-        return velocities_to_actions(
+        actions = velocities_to_actions(
             velocities,
             batch.headings_rad,
             batch.max_speeds_mps,
@@ -211,3 +226,10 @@ class CorcaBatchPolicy:
             batch.dt_s,
             batch.drive,
         )
+        if not (self.params.rules.turn_guard and batch.drive == "diff"):
+            return actions
+        return guard_turns(
+            actions, velocities, batch.headings_rad, batch.turn_rates_radps,
+            batch.max_turn_accels_radps2, batch.max_speeds_mps, batch.max_turn_rates_radps,
+            batch.neighbors, batch.neighbor_counts, batch.footprints_body_m, batch.dt_s,
+        )  # fmt: skip

@@ -83,6 +83,7 @@ class RuleFlags(NamedTuple):
     left_turn: bool
     deadlock_recovery: bool
     squeeze: bool
+    turn_guard: bool
 
 
 def constants(th: RuleThresholds) -> RuleConstants:
@@ -124,6 +125,7 @@ def flags(switches: RuleSwitches) -> RuleFlags:
         left_turn=switches.left_turn,
         deadlock_recovery=switches.deadlock_recovery,
         squeeze=switches.squeeze,
+        turn_guard=switches.turn_guard,
     )
 
 

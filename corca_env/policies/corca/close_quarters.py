@@ -1,0 +1,122 @@
+"""The close-quarters turn guard: a turn may not sweep the own footprint into a neighbour.
+
+Robots that have come closer than their bounding discs allow (braking under the acceleration
+bound, or squeezing) and then turn in place sweep their box corners through each other. A
+perceived neighbour's bounding disc covers its footprint in any orientation, so a robot that
+keeps its own footprint out of that disc (or at least no deeper in it) cannot turn into the
+neighbour: no neighbour heading is needed. Instead of the refused turn the robot moves along
+its own axis by the part of the wanted velocity that lies on it (forwards or backwards), which
+is what a differential drive can do without turning and what opens the room the turn needs.
+The own footprint and turn-acceleration bound come with the robot's own observation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+SWEEP_SAMPLES = 4
+"""Headings checked along a turn (its end and evenly before it)."""
+
+
+@njit(cache=True)
+def box_distance(footprint: np.ndarray, heading: float, rel_x: float, rel_y: float) -> float:
+    """Distance from the own footprint at ``heading`` to a point, 0 inside.
+
+    Args:
+        footprint: ``(x_min, x_max, y_min, y_max)`` in the body frame.
+        heading: Own heading, radians.
+        rel_x: The point relative to the own centre of rotation, world frame.
+        rel_y: Same.
+    """
+    c, s = math.cos(heading), math.sin(heading)
+    bx, by = c * rel_x + s * rel_y, -s * rel_x + c * rel_y
+    dx = max(footprint[0] - bx, 0.0, bx - footprint[1])
+    dy = max(footprint[2] - by, 0.0, by - footprint[3])
+    return math.hypot(dx, dy)
+
+
+@njit(cache=True)
+def sweeps_in(
+    footprint: np.ndarray, heading: float, turn: float, neighbors: np.ndarray, count: int
+) -> bool:
+    """Whether turning by ``turn`` takes the footprint into a neighbour's disc, nearer its centre.
+
+    Args:
+        footprint: As in :func:`box_distance`.
+        heading: Own heading now.
+        turn: Heading change, radians (sampled at :data:`SWEEP_SAMPLES` points).
+        neighbors: ``(k, 5)`` perceived neighbours, relative positions, radius in column 4.
+        count: Valid rows of ``neighbors``.
+    """
+    for j in range(count):
+        rx, ry, radius = neighbors[j, 0], neighbors[j, 1], neighbors[j, 4]
+        before = box_distance(footprint, heading, rx, ry)
+        for k in range(1, SWEEP_SAMPLES + 1):
+            after = box_distance(footprint, heading + turn * k / SWEEP_SAMPLES, rx, ry)
+            if after < radius and after < before - 1e-9:
+                return True
+    return False
+
+
+@njit(cache=True)
+def stopping_turn(rate: float, command: float, accel: float, dt: float) -> float:
+    """Heading change if ``command`` is sent now and the robot then brakes to a stop.
+
+    Args:
+        rate: Own turn rate now, rad/s.
+        command: Commanded turn rate, rad/s (reached at most ``accel * dt`` away from ``rate``).
+        accel: Own turn-acceleration bound, rad/s².
+        dt: Control step.
+    """
+    reached = min(max(command, rate - accel * dt), rate + accel * dt)
+    return reached * dt + reached * abs(reached) / (2.0 * accel)
+
+
+@njit(cache=True)
+def guard_turns(
+    actions: np.ndarray,
+    velocities: np.ndarray,
+    headings: np.ndarray,
+    turn_rates: np.ndarray,
+    turn_accels: np.ndarray,
+    max_speeds: np.ndarray,
+    max_turn_rates: np.ndarray,
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    footprints: np.ndarray,
+    dt: float,
+) -> np.ndarray:
+    """``diff`` actions with the turns that would sweep into a neighbour replaced by axis moves.
+
+    A turn is refused when it, with the braking that must follow it (:func:`stopping_turn`),
+    :func:`sweeps_in`; the robot then does not turn and drives along its heading at the wanted
+    velocity's component on it (negative: backwards). Stateless: the next step decides afresh.
+
+    Args:
+        actions: ``(n, 2)`` normalized ``(v, w)`` actions from the drive tracker.
+        velocities: ``(n, 2)`` the wanted world-frame velocities those actions track.
+        headings: ``(n,)``.
+        turn_rates: ``(n,)`` own turn rates now.
+        turn_accels: ``(n,)`` own turn-acceleration bounds.
+        max_speeds: ``(n,)`` the speed limits that normalize ``v``.
+        max_turn_rates: ``(n,)`` the turn-rate limits that normalize ``w``.
+        neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
+        counts: ``(n,)`` valid neighbour rows.
+        footprints: ``(n, 4)`` own footprint boxes.
+        dt: Control step.
+    """
+    out = actions.copy()
+    for i in range(actions.shape[0]):
+        command = actions[i, 1] * max_turn_rates[i]
+        if command == 0.0:
+            continue
+        turn = stopping_turn(turn_rates[i], command, turn_accels[i], dt)
+        if not sweeps_in(footprints[i], headings[i], turn, neighbors[i], counts[i]):
+            continue
+        along = velocities[i, 0] * math.cos(headings[i]) + velocities[i, 1] * math.sin(headings[i])
+        out[i, 0] = min(max(along / max_speeds[i], -1.0), 1.0)
+        out[i, 1] = 0.0
+    return out
