@@ -225,13 +225,24 @@ def test_a_robot_held_up_ahead_is_not_overtaken_by_its_queueing_peer() -> None:
     assert r.overtakers(rel, rel_pos, fast, standing, direction, 0.3, C)[0]
 
 
+@pytest.mark.parametrize(
+    ("drive", "half_gap_m"),
+    [
+        # diff: the full-speed disc is 0.438 + 0.05 margin + 0.07 tracking margin at 0.7 m/s;
+        # at the squeeze speed the tracking margin is 0.02.
+        ("diff", 0.53),
+        # omni: the full-speed disc is 0.438 + 0.05; at 0.2 m/s it keeps 2/7 of the margin.
+        ("omni", 0.47),
+    ],
+)
 def test_a_robot_stopped_short_of_a_narrow_gap_squeezes_through_slower(
-    make_observation: Obs,
+    make_observation: Obs, drive: str, half_gap_m: float
 ) -> None:
-    # A 1.06 m passage straight ahead: the diff robot's full-speed ORCA disc (0.438 + 0.05 margin
-    # + 0.07 tracking margin at 0.7 m/s) does not fit, its disc at the squeeze speed does.
-    walls = np.array([[[0.2, 0.53], [3.0, 0.53]], [[0.2, -0.53], [3.0, -0.53]]])
-    obs = make_observation(walls=walls, drive="diff", radius_m=0.438)
+    # A passage straight ahead that the full-speed ORCA disc does not fit, the squeeze disc does.
+    walls = np.array(
+        [[[0.2, half_gap_m], [3.0, half_gap_m]], [[0.2, -half_gap_m], [3.0, -half_gap_m]]]
+    )
+    obs = make_observation(walls=walls, drive=drive, radius_m=0.438)
     only = {f.name: f.name == "squeeze" for f in dataclasses.fields(RuleSwitches)}
     stuck = CorcaPolicy(CorcaParams.from_dict({"rules": {**only, "squeeze": False}}))
     assert np.hypot(*stuck.desired_velocity(obs)) < TH.block_speed_mps
@@ -242,6 +253,23 @@ def test_a_robot_stopped_short_of_a_narrow_gap_squeezes_through_slower(
         assert np.hypot(*velocity) <= TH.squeeze_speed_mps + 1e-9
         if step == 0:
             assert policy._controller.timers[0, 2] == TH.squeeze_time_s  # the squeeze lasts
+
+
+def test_the_squeeze_sheds_only_the_margins_that_scale_with_speed() -> None:
+    from corca_env.policies.corca.policy import squeeze_margins
+
+    params, radius, limit = CorcaParams(), np.array([0.438]), np.array([0.7])
+    margin, clearance = params.orca.safety_margin_m, TH.robot_clearance_m
+    kept = TH.squeeze_speed_mps / 0.7
+    omni_radii, omni_cuts = squeeze_margins(params, radius, limit, "omni", 0.1)
+    np.testing.assert_allclose(omni_radii, 0.438 + margin * kept)
+    np.testing.assert_allclose(omni_cuts, clearance * (1 - kept))
+    diff_radii, diff_cuts = squeeze_margins(params, radius, limit, "diff", 0.1)
+    np.testing.assert_allclose(diff_radii, 0.438 + margin + TH.squeeze_speed_mps * 0.1)
+    assert diff_cuts.tolist() == [0.0]
+    slow_radii, slow_cuts = squeeze_margins(params, radius, np.array([0.2]), "omni", 0.1)
+    assert slow_radii.tolist() == [0.438 + margin]  # at its limit already: nothing to shed
+    assert slow_cuts.tolist() == [0.0]
 
 
 def test_the_lane_change_steepens_only_where_the_slight_angle_would_not_clear_the_target() -> None:

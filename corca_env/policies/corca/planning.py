@@ -349,10 +349,10 @@ def squeezed(
     """The squeeze rule: ORCA's answer at the squeeze speed and radius where the full one stops.
 
     A robot is stopped short when it wants to move (preference above ``block_speed_mps``) and
-    ORCA's full-speed answer ``new`` is below that speed. At the lower speed limit the ``diff``
-    tracking error, and with it the planning radius, is smaller
-    (:func:`~corca_env.policies.drive.tracking_error_bound`), which can open a gap that the
-    full-speed disc does not fit. Returns that answer if it moves, else ``new`` unchanged.
+    ORCA's full-speed answer ``new`` is below that speed. At the lower speed limit the margins
+    that grow with speed are smaller (:func:`~corca_env.policies.corca.policy.squeeze_margins`),
+    which can open a gap that the full-speed disc does not fit. Returns that answer if it moves,
+    else ``new`` unchanged.
 
     Args:
         position: ``(2,)`` own position.
@@ -361,7 +361,8 @@ def squeezed(
         squeeze_radius: Planning radius at ``squeeze_speed``.
         squeeze_speed: Speed limit while squeezing.
         new: ``(2,)`` ORCA's full-speed answer.
-        neighbors: ``(k, 5)`` perceived neighbours, absolute positions, clearance included.
+        neighbors: ``(k, 5)`` perceived neighbours, absolute positions, with the clearance
+            kept while squeezing.
         shares: ``(k,)`` the rules' shares.
         vertices: Obstacle vertices (:class:`~corca_env.policies.orca.lines.ObstacleSet`).
         links: Obstacle links, same.
@@ -395,6 +396,7 @@ def corca_velocities(
     counts: np.ndarray,
     radii: np.ndarray,
     squeeze_radii: np.ndarray,
+    squeeze_cuts: np.ndarray,
     walls: np.ndarray,
     vertices: np.ndarray,
     links: np.ndarray,
@@ -423,6 +425,8 @@ def corca_velocities(
         counts: Same.
         radii: Same.
         squeeze_radii: ``(n,)`` ORCA planning radii at ``squeeze_speed_mps`` (:func:`squeezed`).
+        squeeze_cuts: ``(n,)`` how much of ``robot_clearance_m`` each robot sheds from its
+            neighbours' radii while squeezing (the share that scales with speed).
         walls: ``(m, 4)`` known wall segments ``(ax, ay, bx, by)``, for the yield direction.
         vertices: Obstacle vertices (:class:`~corca_env.policies.orca.lines.ObstacleSet`).
         links: Obstacle links, same.
@@ -453,9 +457,14 @@ def corca_velocities(
         absolute[:, 1] += positions[i, 1]
         squeezing = timers[i, 2] > 0.0
         radius, speed = radii[i], max_speeds[i]
+        tight = absolute
+        if squeeze_cuts[i] > 0.0:
+            tight = absolute.copy()
+            tight[:, 4] -= squeeze_cuts[i]
         if squeezing:
             timers[i, 2] -= dt
             radius, speed = squeeze_radii[i], min(speed, c.squeeze_speed_mps)
+            absolute = tight
         new[i, 0], new[i, 1] = compute_new_velocity(
             positions[i], velocities[i], prefs[i], radius, speed, absolute, shares[i, :m],
             vertices, links, neighbor_dist, max_neighbors, time_horizon, time_horizon_obst, dt,
@@ -463,7 +472,7 @@ def corca_velocities(
         if on.squeeze and not squeezing and squeeze_radii[i] < radii[i]:
             squeeze = squeezed(
                 positions[i], velocities[i], prefs[i], squeeze_radii[i],
-                min(speed, c.squeeze_speed_mps), new[i], absolute, shares[i, :m], vertices,
+                min(speed, c.squeeze_speed_mps), new[i], tight, shares[i, :m], vertices,
                 links, orca, dt, c,
             )  # fmt: skip
             if squeeze[0] != new[i, 0] or squeeze[1] != new[i, 1]:

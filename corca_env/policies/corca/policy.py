@@ -16,6 +16,30 @@ from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.policy import planning_radius, seek_velocities
 
 
+def squeeze_margins(
+    params: CorcaParams, radii_m: np.ndarray, max_speeds: np.ndarray, drive: str, dt_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """ORCA radii ``(n,)`` at the squeeze speed, and the robot clearance ``(n,)`` shed meanwhile.
+
+    The squeeze keeps only the margins that speed needs. On ``diff`` that is the tracking
+    margin (speed x control step, :func:`~corca_env.policies.drive.tracking_error_bound`); the
+    safety margin and the robot clearance stay (shedding them too was tried: robot contacts in
+    the corridor, a robot trapped between parked ones in overtaking). On ``omni``, which does
+    not turn, the safety margin and the robot clearance scale with the speed limit, so a robot
+    at 0.2 of 0.7 m/s keeps 2/7 of each: two P3-ATs can then pass in a corridor two bounding
+    discs wide, where the full-speed discs (0.488 m each, plus 0.05 m clearance) cannot.
+    """
+    o = params.orca
+    speeds = np.minimum(max_speeds, params.thresholds.squeeze_speed_mps)
+    radii = planning_radius(o, radii_m, speeds, drive, dt_s)
+    cuts = np.zeros(len(radii_m))
+    if drive == "omni":
+        shed = 1.0 - speeds / max_speeds
+        radii = radii - o.safety_margin_m * shed
+        cuts = params.thresholds.robot_clearance_m * shed
+    return np.asarray(radii), cuts
+
+
 class CorcaController:
     """ORCA towards the goal with traffic-rule priorities, for ``n`` independent robots.
 
@@ -94,15 +118,15 @@ class CorcaController:
         o = self.params.orca
         max_speeds = max_speeds_mps if o.max_speed is None else np.full(len(positions), o.max_speed)
         radii = planning_radius(o, radii_m, max_speeds, drive, dt_s)
-        squeeze_speeds = np.minimum(max_speeds, self.params.thresholds.squeeze_speed_mps)
-        squeeze_radii = planning_radius(o, radii_m, squeeze_speeds, drive, dt_s)
+        squeeze_radii, squeeze_cuts = squeeze_margins(self.params, radii_m, max_speeds, drive, dt_s)
         pref0s = seek_velocities(o, positions, goals, max_speeds, radii, radii_m, walls, walls_near)
         obstacles = self._walls.get(walls)
         segments = np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4)
         new = corca_velocities(
             positions, velocities, goals, headings, at_goal, pref0s, max_speeds, neighbors,
-            counts, radii, squeeze_radii, segments, obstacles.vertices, obstacles.links,
-            self._orca, dt_s, self._flags, self._constants, lanes, has_lane, timers, yield_dirs,
+            counts, radii, squeeze_radii, squeeze_cuts, segments, obstacles.vertices,
+            obstacles.links, self._orca, dt_s, self._flags, self._constants, lanes, has_lane,
+            timers, yield_dirs,
         )  # fmt: skip
         if rows is not None:
             for whole, part in zip(
