@@ -22,7 +22,7 @@ rules:                        # each rule can be switched off alone
   overtaking: true            # pass slower robots on the right (or where only the left has room); overtaken keeps left
   left_turn: true             # rotate the preference left while it breaks a half-plane
   deadlock_recovery: true     # blocked robots yield by the compass convention
-  squeeze: true               # stopped short of a gap: plan slower, with the smaller diff margin
+  squeeze: true               # stopped short of a gap: plan slower, with the margins that speed needs
   turn_guard: true            # diff: no turn that sweeps the own footprint into a neighbour's disc;
                               # move along the own axis instead
 
@@ -49,6 +49,7 @@ thresholds:
   yield_time_s: 3.0           # the yielding robot backs away this long
   yield_speed_mps: 0.35
   compass_deadband_m: 0.1
-  squeeze_speed_mps: 0.2      # speed limit while squeezing (diff margin 0.02 m instead of 0.07 m)
+  squeeze_speed_mps: 0.2      # speed limit while squeezing; diff: tracking margin 0.02 m, not 0.07;
+                              # omni: 2/7 of the safety margin and the robot clearance
   squeeze_time_s: 3.0         # a squeeze lasts this long once begun
   robot_clearance_m: 0.05     # other robots seen this much larger (walls: ORCA's margin only)

@@ -25,8 +25,10 @@ class RuleSwitches:
             time horizon with a robot not travelling the same way (head-on, crossing, standing).
         deadlock_recovery: A robot blocked for a while yields by the compass convention.
         squeeze: A robot that ORCA stops short of a gap plans, for a while, at a lower speed
-            with the smaller tracking margin that speed needs on ``diff`` (NH-ORCA's margin is
-            the speed limit times the control step), if that lets it move.
+            with the smaller margins that speed needs, if that lets it move: on ``diff`` the
+            tracking margin (NH-ORCA's, the speed limit times the control step), on ``omni``
+            the safety margin and robot clearance in proportion to the speed
+            (:func:`~corca_env.policies.corca.policy.squeeze_margins`).
         turn_guard: On ``diff``, refuse a turn that would sweep the own footprint into a
             neighbour's bounding disc and move along the own axis instead
             (:mod:`.close_quarters`).

@@ -26,8 +26,8 @@ def squeeze_margins(
     safety margin and the robot clearance stay (shedding them too was tried: robot contacts in
     the corridor, a robot trapped between parked ones in overtaking). On ``omni``, which does
     not turn, the safety margin and the robot clearance scale with the speed limit, so a robot
-    at 0.2 of 0.7 m/s keeps 2/7 of each: two P3-ATs can then pass in a corridor two bounding
-    discs wide, where the full-speed discs (0.488 m each, plus 0.05 m clearance) cannot.
+    at 0.2 of 0.7 m/s keeps 2/7 of each: two P3-ATs passing in a corridor 2 m wide then have
+    0.19 m to spare instead of the full-speed discs' 0.048 m, a gap ORCA rarely finds.
     """
     o = params.orca
     speeds = np.minimum(max_speeds, params.thresholds.squeeze_speed_mps)
