@@ -25,6 +25,7 @@ rules:                        # each rule can be switched off alone
   squeeze: true               # stopped short of a gap: plan slower, with the margins that speed needs
   turn_guard: true            # diff: no turn that sweeps the own footprint into a neighbour's disc;
                               # move along the own axis instead
+  brake_guard: true           # diff: along the heading no faster than can stop short of a neighbour's disc
 
 thresholds:
   yield_share: 0.8            # share in a conflict one gives way in (0.5 otherwise; never below)

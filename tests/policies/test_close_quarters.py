@@ -1,10 +1,16 @@
-"""The close-quarters turn guard on hand-built cases: no turn sweeps into a neighbour's disc."""
+"""The close-quarters guards on hand-built cases: no turn sweeps in, no drive outruns braking."""
 
 import math
 
 import numpy as np
 
-from corca_env.policies.corca.close_quarters import box_distance, guard_turns, stopping_turn
+from corca_env.policies.corca.close_quarters import (
+    box_distance,
+    free_travel,
+    guard_brakes,
+    guard_turns,
+    stopping_turn,
+)
 
 FOOTPRINT = np.array([[-0.358, 0.268, -0.2525, 0.2525]])  # the P3-AT about its rotation centre
 RATE, ACCEL, DT = math.radians(100.0), math.radians(90.0), 0.1
@@ -59,3 +65,40 @@ def test_a_refused_turn_becomes_a_move_along_the_own_axis() -> None:
     assert back == [-0.5, 0.0]
     on = guarded((0.5, 1.0), 0.0, corner, wanted=(0.35, 0.35))  # driving: on straight
     assert on == [0.5, 0.0]
+
+
+def braked(speed_mps: float, *neighbours: tuple[float, float]) -> float:
+    """The brake guard's speed (m/s) for a robot at the origin heading +x, wanting ``speed``."""
+    table = np.zeros((1, max(len(neighbours), 1), 5))
+    for j, (x, y) in enumerate(neighbours):
+        table[0, j] = (x, y, 0.0, 0.0, 0.438)
+    action = np.array([[speed_mps / 0.7, 0.3]])
+    out = guard_brakes(
+        action, np.zeros(1), np.array([0.7]), np.array([0.5]), table,
+        np.array([len(neighbours)]), FOOTPRINT, DT,
+    )[0]  # fmt: skip
+    assert out[1] == 0.3  # the turn command is left alone
+    return float(out[0] * 0.7)
+
+
+def test_free_travel_is_to_the_first_disc_in_the_boxes_way() -> None:
+    front, back = FOOTPRINT[0, 1], -FOOTPRINT[0, 0]
+    one = np.array([[1.5, 0.0, 0.0, 0.0, 0.438]])
+    assert math.isclose(free_travel(FOOTPRINT[0], 0.0, 1.0, one, 1), 1.5 - front - 0.438)
+    assert free_travel(FOOTPRINT[0], 0.0, -1.0, one, 1) == math.inf  # it lies ahead, not behind
+    assert math.isclose(free_travel(FOOTPRINT[0], math.pi, -1.0, one, 1), 1.5 - back - 0.438)
+    offset = np.array([[1.5, 0.5, 0.0, 0.0, 0.438]])  # 0.2475 beyond the box's side
+    reach = math.sqrt(0.438**2 - (0.5 - 0.2525) ** 2)
+    assert math.isclose(free_travel(FOOTPRINT[0], 0.0, 1.0, offset, 1), 1.5 - front - reach)
+    clear = np.array([[1.5, 0.7, 0.0, 0.0, 0.438], [0.0, 0.5, 0.0, 0.0, 0.438]])
+    assert free_travel(FOOTPRINT[0], 0.0, 1.0, clear, 2) == math.inf  # passes; beside: no nearer
+
+
+def test_the_brake_guard_caps_a_drive_at_what_stops_short_of_the_disc() -> None:
+    assert braked(0.7) == 0.7  # nobody near
+    assert braked(0.7, (3.0, 0.0)) == 0.7  # far enough to stop from full speed
+    free = 1.2 - FOOTPRINT[0, 1] - 0.438
+    cap = braked(0.7, (1.2, 0.0))
+    assert cap < 0.7 and math.isclose(cap * DT + cap**2 / (2 * 0.5), free)
+    assert braked(-0.5, (1.2, 0.0)) == -0.5  # backing away from it is not capped
+    assert braked(0.7, (0.5, 0.0)) == 0.0  # already at the disc: stand

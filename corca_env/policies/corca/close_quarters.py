@@ -1,4 +1,4 @@
-"""The close-quarters turn guard: a turn may not sweep the own footprint into a neighbour.
+"""Close-quarters guards: no turn sweeps the footprint into a neighbour, no drive outruns braking.
 
 Robots that have come closer than their bounding discs allow (braking under the acceleration
 bound, or squeezing) and then turn in place sweep their box corners through each other. A
@@ -7,7 +7,12 @@ keeps its own footprint out of that disc (or at least no deeper in it) cannot tu
 neighbour: no neighbour heading is needed. Instead of the refused turn the robot moves along
 its own axis by the part of the wanted velocity that lies on it (forwards or backwards), which
 is what a differential drive can do without turning and what opens the room the turn needs.
-The own footprint and turn-acceleration bound come with the robot's own observation.
+The brake guard caps the speed along the heading so that the robot, braking at its own
+acceleration bound after this step, stops before its footprint reaches a perceived
+neighbour's disc ahead: ORCA plans as if velocities changed at once, and its tracking margin
+covers one step of error, but a differential drive that turns while it drives moves along its
+heading, and from 0.5 m/s it needs 0.25 m to stop. The own footprint and acceleration bounds
+come with the robot's own observation.
 """
 
 from __future__ import annotations
@@ -119,4 +124,78 @@ def guard_turns(
         along = velocities[i, 0] * math.cos(headings[i]) + velocities[i, 1] * math.sin(headings[i])
         out[i, 0] = min(max(along / max_speeds[i], -1.0), 1.0)
         out[i, 1] = 0.0
+    return out
+
+
+@njit(cache=True)
+def free_travel(
+    footprint: np.ndarray, heading: float, sign: float, neighbors: np.ndarray, count: int
+) -> float:
+    """How far the footprint can move along the heading before it touches a neighbour's disc.
+
+    ``sign`` -1 is backwards; ``inf`` where no disc lies in the way. Only discs whose centre
+    lies beyond the leading edge count: one beside the box gets no nearer while the box moves
+    along its axis.
+
+    Args:
+        footprint: ``(x_min, x_max, y_min, y_max)`` in the body frame.
+        heading: Own heading, radians.
+        sign: +1 forwards, -1 backwards.
+        neighbors: ``(k, 5)`` perceived neighbours, relative positions, radius in column 4.
+        count: Valid rows of ``neighbors``.
+    """
+    lead = footprint[1] if sign > 0.0 else -footprint[0]
+    half_width = 0.5 * (footprint[3] - footprint[2])
+    middle = 0.5 * (footprint[3] + footprint[2])
+    c, s = math.cos(heading), math.sin(heading)
+    best = math.inf
+    for j in range(count):
+        rx, ry, radius = neighbors[j, 0], neighbors[j, 1], neighbors[j, 4]
+        ahead = sign * (c * rx + s * ry)
+        aside = max(abs(-s * rx + c * ry - middle) - half_width, 0.0)
+        if ahead <= lead or aside >= radius:
+            continue
+        best = min(best, ahead - lead - math.sqrt(radius * radius - aside * aside))
+    return best
+
+
+@njit(cache=True)
+def guard_brakes(
+    actions: np.ndarray,
+    headings: np.ndarray,
+    max_speeds: np.ndarray,
+    accels: np.ndarray,
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    footprints: np.ndarray,
+    dt: float,
+) -> np.ndarray:
+    """``diff`` actions with the speed along the heading capped to what can stop in time.
+
+    The cap ``v`` solves ``v dt + v^2 / (2 a) = d`` for the :func:`free_travel` ``d``: one step
+    at ``v``, then braking at ``a``. The turn command is left as it is.
+
+    Args:
+        actions: ``(n, 2)`` normalized ``(v, w)`` actions.
+        headings: ``(n,)``.
+        max_speeds: ``(n,)`` the speed limits that normalize ``v``.
+        accels: ``(n,)`` own linear-acceleration bounds.
+        neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
+        counts: ``(n,)`` valid neighbour rows.
+        footprints: ``(n, 4)`` own footprint boxes.
+        dt: Control step.
+    """
+    out = actions.copy()
+    for i in range(actions.shape[0]):
+        speed = actions[i, 0] * max_speeds[i]
+        if speed == 0.0:
+            continue
+        sign = 1.0 if speed > 0.0 else -1.0
+        free = free_travel(footprints[i], headings[i], sign, neighbors[i], counts[i])
+        if free == math.inf:
+            continue
+        a = accels[i]
+        cap = a * (math.sqrt(dt * dt + 2.0 * max(free, 0.0) / a) - dt)
+        if abs(speed) > cap:
+            out[i, 0] = sign * cap / max_speeds[i]
     return out

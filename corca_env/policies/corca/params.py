@@ -32,6 +32,9 @@ class RuleSwitches:
         turn_guard: On ``diff``, refuse a turn that would sweep the own footprint into a
             neighbour's bounding disc and move along the own axis instead
             (:mod:`.close_quarters`).
+        brake_guard: On ``diff``, drive along the heading no faster than lets the robot stop,
+            at its acceleration bound, before its footprint reaches a neighbour's disc
+            (:mod:`.close_quarters`).
     """
 
     right_priority: bool = True
@@ -41,6 +44,7 @@ class RuleSwitches:
     deadlock_recovery: bool = True
     squeeze: bool = True
     turn_guard: bool = True
+    brake_guard: bool = True
 
 
 @dataclass(frozen=True)

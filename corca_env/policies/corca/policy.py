@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from corca_env.data_types import ObservationBatch, RobotObservation
-from corca_env.policies.corca.close_quarters import guard_turns
+from corca_env.policies.corca.close_quarters import guard_brakes, guard_turns
 from corca_env.policies.corca.params import CorcaParams
 from corca_env.policies.corca.planning import corca_velocities
 from corca_env.policies.corca.rules import constants, flags
@@ -38,6 +38,40 @@ def squeeze_margins(
         radii = radii - o.safety_margin_m * shed
         cuts = params.thresholds.robot_clearance_m * shed
     return np.asarray(radii), cuts
+
+
+def guard_close_quarters(
+    params: CorcaParams,
+    actions: np.ndarray,
+    velocities: np.ndarray,
+    headings: np.ndarray,
+    turn_rates: np.ndarray,
+    accels: np.ndarray,
+    turn_accels: np.ndarray,
+    max_speeds: np.ndarray,
+    max_turn_rates: np.ndarray,
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    footprints: np.ndarray,
+    dt_s: float,
+) -> np.ndarray:
+    """``diff`` actions ``(n, 2)`` through the switched-on guards of :mod:`.close_quarters`.
+
+    The turn guard first (it may replace a turn by a move along the axis), then the brake guard
+    (which caps that move too). Arguments as in :func:`.close_quarters.guard_turns` and
+    :func:`.close_quarters.guard_brakes`.
+    """
+    rules = params.rules
+    if rules.turn_guard:
+        actions = guard_turns(
+            actions, velocities, headings, turn_rates, turn_accels, max_speeds, max_turn_rates,
+            neighbors, counts, footprints, dt_s,
+        )  # fmt: skip
+    if rules.brake_guard:
+        actions = guard_brakes(
+            actions, headings, max_speeds, accels, neighbors, counts, footprints, dt_s
+        )
+    return actions
 
 
 class CorcaController:
@@ -164,16 +198,15 @@ class CorcaPolicy:
         """Normalized action, shape ``(2,)``, in ``[-1, 1]``."""
         velocity = self.desired_velocity(observation)
         action = velocity_to_action(velocity, observation)
-        if not (self.params.rules.turn_guard and observation.drive == "diff"):
+        if observation.drive != "diff":
             return action
         neighbors = np.array(observation.neighbors, dtype=np.float64).reshape(1, -1, 5)
-        return guard_turns(
-            action.reshape(1, 2), velocity.reshape(1, 2), np.array([observation.heading_rad]),
-            np.array([observation.turn_rate_radps]),
-            np.array([observation.max_turn_accel_radps2]),
-            np.array([observation.max_speed_mps]),
-            np.array([observation.max_turn_rate_radps]), neighbors,
-            np.array([neighbors.shape[1]], dtype=np.int64),
+        return guard_close_quarters(
+            self.params, action.reshape(1, 2), velocity.reshape(1, 2),
+            np.array([observation.heading_rad]), np.array([observation.turn_rate_radps]),
+            np.array([observation.max_accel_mps2]), np.array([observation.max_turn_accel_radps2]),
+            np.array([observation.max_speed_mps]), np.array([observation.max_turn_rate_radps]),
+            neighbors, np.array([neighbors.shape[1]], dtype=np.int64),
             np.asarray(observation.footprint_body_m, dtype=np.float64).reshape(1, 4),
             observation.dt_s,
         )[0]  # fmt: skip
@@ -250,10 +283,11 @@ class CorcaBatchPolicy:
             batch.dt_s,
             batch.drive,
         )
-        if not (self.params.rules.turn_guard and batch.drive == "diff"):
+        if batch.drive != "diff":
             return actions
-        return guard_turns(
-            actions, velocities, batch.headings_rad, batch.turn_rates_radps,
-            batch.max_turn_accels_radps2, batch.max_speeds_mps, batch.max_turn_rates_radps,
-            batch.neighbors, batch.neighbor_counts, batch.footprints_body_m, batch.dt_s,
+        return guard_close_quarters(
+            self.params, actions, velocities, batch.headings_rad, batch.turn_rates_radps,
+            batch.max_accels_mps2, batch.max_turn_accels_radps2, batch.max_speeds_mps,
+            batch.max_turn_rates_radps, batch.neighbors, batch.neighbor_counts,
+            batch.footprints_body_m, batch.dt_s,
         )  # fmt: skip

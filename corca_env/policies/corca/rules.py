@@ -84,6 +84,7 @@ class RuleFlags(NamedTuple):
     deadlock_recovery: bool
     squeeze: bool
     turn_guard: bool
+    brake_guard: bool
 
 
 def constants(th: RuleThresholds) -> RuleConstants:
@@ -126,6 +127,7 @@ def flags(switches: RuleSwitches) -> RuleFlags:
         deadlock_recovery=switches.deadlock_recovery,
         squeeze=switches.squeeze,
         turn_guard=switches.turn_guard,
+        brake_guard=switches.brake_guard,
     )
 
 
