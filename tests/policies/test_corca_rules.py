@@ -270,6 +270,8 @@ def test_the_squeeze_sheds_only_the_margins_that_scale_with_speed() -> None:
     slow_radii, slow_cuts = squeeze_margins(params, radius, np.array([0.2]), "omni", 0.1)
     assert slow_radii.tolist() == [0.438 + margin]  # at its limit already: nothing to shed
     assert slow_cuts.tolist() == [0.0]
+    _, still_cuts = squeeze_margins(params, radius, np.array([0.0]), "omni", 0.1)
+    assert still_cuts.tolist() == [0.0]  # a robot capped at standing sheds nothing either
 
 
 def test_the_lane_change_steepens_only_where_the_slight_angle_would_not_clear_the_target() -> None:

@@ -34,7 +34,8 @@ def squeeze_margins(
     radii = planning_radius(o, radii_m, speeds, drive, dt_s)
     cuts = np.zeros(len(radii_m))
     if drive == "omni":
-        shed = 1.0 - speeds / max_speeds
+        kept = np.divide(speeds, max_speeds, out=np.ones_like(speeds), where=max_speeds > 0)
+        shed = 1.0 - kept
         radii = radii - o.safety_margin_m * shed
         cuts = params.thresholds.robot_clearance_m * shed
     return np.asarray(radii), cuts
