@@ -203,6 +203,9 @@ class RewardConfig:
         clearance: Per control step while the robot's nearest sonar echo (robot or wall) is
             nearer than ``clearance_m`` (0 = off): ``1 - range / clearance_m``; use a negative
             weight. A dense warning ahead of the sparse collision term.
+        touching: Per control step while the robot touches another robot (0 = off); use a
+            negative weight. ``collision`` charges a contact once, however long it lasts; this
+            charges every step of it, so that pressing on is not cheaper than letting go.
         passing_range_m: Oncoming robots farther than this do not count.
         passing_lane_m: Lateral offset at which the passing term is full.
         clearance_m: Echoes nearer than this count for the clearance term.
@@ -218,6 +221,7 @@ class RewardConfig:
     passing_lane_m: float = 0.5
     clearance: float = 0.0
     clearance_m: float = 0.25
+    touching: float = 0.0
 
     def __post_init__(self) -> None:
         require_positive(self, "reward.", "passing_range_m", "passing_lane_m", "clearance_m")

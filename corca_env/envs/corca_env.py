@@ -29,7 +29,9 @@ from corca_env.sensors.grid import near_pairs
 from corca_env.sensors.neighbors import PerceivedNeighbors, RangePerception
 from corca_env.sensors.sonar import SonarRing
 
-REWARD_TERMS = ("progress", "arrival", "collision", "time", "halt", "passing", "clearance")
+REWARD_TERMS = (
+    "progress", "arrival", "collision", "time", "halt", "passing", "clearance", "touching",
+)  # fmt: skip
 
 
 class ArrayStep(NamedTuple):
@@ -42,7 +44,7 @@ class ArrayStep(NamedTuple):
         acted: Robots that were live agents for this step, ``(N,)`` bool.
         observations: Flat observations after the step, ``(N, D)`` float32.
         rewards: ``(N,)``, the weighted sum of ``reward_terms``.
-        reward_terms: ``(N, 7)`` weighted terms, columns :data:`REWARD_TERMS`.
+        reward_terms: ``(N, 8)`` weighted terms, columns :data:`REWARD_TERMS`.
         terminated: ``(N,)`` bool.
         truncated: ``(N,)`` bool (never together with ``terminated``).
         halted: ``(N,)`` bool, the monitor's halt flag.
@@ -96,8 +98,9 @@ class CorcaParallelEnv(ParallelEnv):
     A weighted sum of named terms, each reported in ``infos[agent]["reward_terms"]``: progress
     (metres closer to the goal), arrival (once per goal), collision (per new contact), time (per
     step), halt (per step while halted), passing (per step, oncoming robots passed on the
-    right count up, on the left down; off by default) and clearance (per step while the nearest
-    sonar echo is inside ``clearance_m``; off by default); weights in ``EnvConfig.reward``.
+    right count up, on the left down; off by default), clearance (per step while the nearest
+    sonar echo is inside ``clearance_m``; off by default) and touching (per step in contact with
+    another robot; off by default); weights in ``EnvConfig.reward``.
 
     ## Starting State
     Starts, goals and the goal schedule come from the scenario, built from ``reset(seed)``'s
@@ -117,8 +120,8 @@ class CorcaParallelEnv(ParallelEnv):
 
     ## Version History
     * v0: initial release. Later, without a bump (default rewards and trajectories unchanged,
-      bit for bit): the optional ``passing`` and ``clearance`` reward terms, off by default,
-      and their ``reward_terms`` entries.
+      bit for bit): the optional ``passing``, ``clearance`` and ``touching`` reward terms, off
+      by default, and their ``reward_terms`` entries.
     """
 
     metadata: dict[str, Any] = {
@@ -333,6 +336,7 @@ class CorcaParallelEnv(ParallelEnv):
             distances = self._goal_distances()
         self._distances = distances
         at_goal = self._parked.copy()
+        touching = self._world.touching()
         record = StepRecord(
             time_s=time_s,
             positions_world=self._poses[:, :2],
@@ -342,7 +346,7 @@ class CorcaParallelEnv(ParallelEnv):
             at_goal=at_goal,
             active=self._active.copy(),
             arrived=arrived,
-            touching=self._world.touching(),
+            touching=touching,
             new_robot_contacts=robot_contacts,
             new_wall_contacts=wall_contacts,
         )
@@ -360,8 +364,9 @@ class CorcaParallelEnv(ParallelEnv):
         if reward.clearance:
             clearance = clearance_deficit(self._sonar_m, in_play, reward.clearance_m)
         terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
-            progress, arrived, contacts, passing, clearance, flags.halted, flags.in_deadlock,
-            acted, at_goal, self._reward_weights, self._finish_code, out_of_time,
+            progress, arrived, contacts, passing, clearance, touching, flags.halted,
+            flags.in_deadlock, acted, at_goal, self._reward_weights, self._finish_code,
+            out_of_time,
         )  # fmt: skip
         if out_of_time or terminated.any():
             live = list(self.agents)

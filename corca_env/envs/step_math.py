@@ -133,6 +133,7 @@ def step_outcome(
     contacts: np.ndarray,
     passing: np.ndarray,
     clearance: np.ndarray,
+    touching: np.ndarray,
     halted: np.ndarray,
     in_deadlock: np.ndarray,
     acted: np.ndarray,
@@ -149,22 +150,24 @@ def step_outcome(
         contacts: ``(N,)`` contacts begun this step.
         passing: ``(N,)`` unweighted :func:`passing_side` terms.
         clearance: ``(N,)`` unweighted :func:`clearance_deficit` terms.
+        touching: ``(N,)`` robots in contact with another robot after the step.
         halted: ``(N,)`` the monitor's halt flags.
         in_deadlock: ``(N,)`` the monitor's deadlock flags.
         acted: ``(N,)`` robots that were live agents for the step.
         parked: ``(N,)`` robots parked after the step's arrivals.
-        weights: The seven reward weights, in the order of the terms.
+        weights: The eight reward weights, in the order of the terms.
         finish_code: :data:`FINISH_CODES` of the finish mode (``park`` ends everyone together
             once all are parked, ``remove`` ends each robot on arrival, ``roam`` never).
         out_of_time: The step reached the time limit (live robots not terminated truncate).
 
     Returns:
         ``(terms, rewards, terminated, truncated, halted, in_deadlock, collided)``: weighted
-        terms ``(N, 7)`` (progress, arrival, collision, time, halt, passing, clearance),
+        terms ``(N, 8)`` (progress, arrival, collision, time, halt, passing, clearance,
+        touching),
         their sums, and ``(N,)`` flags.
     """
     n = progress_m.shape[0]
-    terms = np.zeros((n, 7))
+    terms = np.zeros((n, 8))
     rewards = np.zeros(n)
     flags = np.zeros((5, n), dtype=np.bool_)
     all_parked = True
@@ -180,8 +183,9 @@ def step_outcome(
         terms[i, 4] = halted[i] * weights[4]
         terms[i, 5] = passing[i] * weights[5]
         terms[i, 6] = clearance[i] * weights[6]
-        total = 0.0  # numpy's start value for short sums: the same bits as terms.sum(1)
-        for k in range(7):
+        terms[i, 7] = touching[i] * weights[7]
+        total = 0.0  # summed in order: a zero term left off changes no bit of the total
+        for k in range(8):
             total += terms[i, k]
         rewards[i] = total
         ended = (finish_code == 0 and all_parked) or (finish_code == 1 and arrived[i])

@@ -153,3 +153,24 @@ def test_clearance_term_is_off_by_default_and_counts_a_robot_driving_into_a_wall
     assert not clearance_terms(0.0).any()
     terms = clearance_terms(-1.0)
     assert (terms < 0).any() and (terms >= -1.0).all()
+
+
+def test_touching_term_is_off_by_default_and_charges_every_step_of_a_contact() -> None:
+    def touching_terms(weight: float) -> np.ndarray:
+        env = corca_env.parallel_env(
+            "antipodal",
+            scenario_params={"num_robots": 2, "radius_m": 1.5},
+            reward={"touching": weight},
+        )
+        env.reset(seed=0)
+        terms = []
+        for _ in range(80):  # both drive straight at each other and keep pushing
+            _, _, _, _, infos = env.step({a: np.array([1.0, 0.0]) for a in env.agents})
+            terms.append([infos[a]["reward_terms"]["touching"] for a in env.agents])
+        return np.array(terms)
+
+    assert not touching_terms(0.0).any()
+    terms = touching_terms(-1.0)
+    assert set(np.unique(terms)) == {-1.0, 0.0}
+    assert (terms[:, 0] == terms[:, 1]).all()  # a contact touches both robots
+    assert (terms[-10:] == -1.0).all()  # still pressed together: charged step after step

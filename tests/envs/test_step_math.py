@@ -23,7 +23,7 @@ def test_goal_progress_counts_only_robots_still_driving() -> None:
     assert not progress.any() and not arrived.any()
 
 
-WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05, 0.1, -0.5])
+WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05, 0.1, -0.5, -2.0])
 
 
 def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tuple[np.ndarray, ...]:
@@ -33,6 +33,7 @@ def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tupl
         np.array([2, 1, 0]),
         np.array([0.5, 1.0, 0.0]),
         np.array([0.2, 0.0, 0.4]),
+        np.array([True, True, False]),
         np.array([True, False, True]),
         np.array([False, False, True]),
         np.array([True, False, True]),
@@ -45,9 +46,10 @@ def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tupl
 
 def test_step_outcome_weighs_each_term_and_zeroes_robots_that_did_not_act() -> None:
     terms, rewards, _, _, halted, in_deadlock, collided = _outcome("roam", [False] * 3)
-    np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05, 0.05, -0.1])
+    np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05, 0.05, -0.1, -2.0])
     assert not terms[1].any() and rewards[1] == 0.0
-    assert rewards[0] == terms[0].sum() and rewards[2] == -0.01 - 0.05 - 0.2
+    assert rewards[0] == sum(terms[0].tolist())  # in order, so a term at 0 changes no bit
+    assert rewards[2] == -0.01 - 0.05 - 0.2
     assert halted.tolist() == [True, False, True]
     assert in_deadlock.tolist() == [False, False, True]
     assert collided.tolist() == [True, False, False]
