@@ -12,8 +12,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from corca_env.config import (
     ConfigError,
     EnvConfig,
@@ -22,6 +20,7 @@ from corca_env.config import (
     deep_merge,
     from_dict,
     load_yaml,
+    parse_yaml,
     require,
     to_dict,
 )
@@ -167,7 +166,7 @@ def parse_set(items: Sequence[str]) -> dict[str, Any]:
         key, sep, text = item.partition("=")
         if not sep or not key:
             raise ConfigError(f"--set {item!r}: expected KEY=VALUE (dotted key)")
-        nested: Any = yaml.safe_load(text)
+        nested: Any = parse_yaml(text)
         for part in reversed(key.split(".")):
             nested = {part: nested}
         result = deep_merge(result, nested)

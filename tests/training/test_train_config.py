@@ -1,7 +1,7 @@
 import pytest
 
 from corca_env.config import ConfigError
-from corca_env.training.config import load_train_config
+from corca_env.training.config import load_train_config, parse_set
 from corca_env.training.vec_env import CorcaVecEnv
 
 PPO_YAML = "configs/train/ppo.yaml"
@@ -32,3 +32,12 @@ def test_copy_params_are_checked_per_copy() -> None:
         )
     with pytest.raises(ConfigError, match=r"copy_params.*at most n_envs=1"):
         load_train_config(PPO_YAML, "crossing", {"copy_params": [{}, {}]})
+
+
+def test_exponent_floats_read_as_numbers_in_set_and_in_files(tmp_path) -> None:
+    config = load_train_config(PPO_YAML, "crossing", parse_set(["ppo.learning_rate=1e-4"]))
+    assert config.ppo.learning_rate == 1e-4
+    blocks = tmp_path / "ppo.yaml"
+    blocks.write_text("default:\n  ppo: {learning_rate: 3E-5}\n", encoding="utf-8")
+    assert load_train_config(blocks, "crossing").ppo.learning_rate == 3e-5
+    assert parse_set(["eval.scenarios=[e5]"]) == {"eval": {"scenarios": ["e5"]}}
