@@ -101,6 +101,10 @@ class TrainConfig:
         checkpoint_every: Save a checkpoint every this many agent-steps.
         ppo: PPO hyperparameters.
         eval: Periodic evaluation.
+        init_from: A ``model.zip`` whose policy weights start this run (a curriculum stage:
+            fresh optimizer and step count, this config's envs, rewards and hyperparameters);
+            its observation and action spaces and ``ppo.net_arch`` must match. ``None``: new
+            weights from ``seed``.
     """
 
     scenario: str = "random_arena"
@@ -118,6 +122,7 @@ class TrainConfig:
     checkpoint_every: int = 100_000
     ppo: PPOParams = field(default_factory=PPOParams)
     eval: EvalSettings = field(default_factory=EvalSettings)
+    init_from: str | None = None
 
     def __post_init__(self) -> None:
         require(self.total_timesteps >= 1, "total_timesteps", self.total_timesteps, ">= 1")
@@ -130,6 +135,10 @@ class TrainConfig:
         )
         require(self.torch_threads >= 1, "torch_threads", self.torch_threads, ">= 1")
         require(self.checkpoint_every >= 1, "checkpoint_every", self.checkpoint_every, ">= 1")
+        if self.init_from is not None:
+            require(
+                Path(self.init_from).is_file(), "init_from", self.init_from, "an existing model.zip"
+            )
         for key in ("observation", "reward"):
             require(key not in self.env, f"env.{key}", self.env.get(key), f"the top-level {key}")
 

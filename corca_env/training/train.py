@@ -81,7 +81,7 @@ def _model(config: TrainConfig, env: CorcaVecEnv, run: Path, resume: str | None)
         return model
     ppo = to_dict(config.ppo)
     policy_kwargs = {"net_arch": ppo.pop("net_arch"), "log_std_init": ppo.pop("log_std_init")}
-    return PPO(
+    model = PPO(
         "MlpPolicy",
         env,
         policy_kwargs=policy_kwargs,
@@ -90,6 +90,31 @@ def _model(config: TrainConfig, env: CorcaVecEnv, run: Path, resume: str | None)
         device="cpu",
         **ppo,
     )
+    if config.init_from:
+        _warm_start(model, config.init_from, layout(config.env_config()))
+    return model
+
+
+def _warm_start(model: PPO, path: str, run_layout: dict[str, float | int]) -> None:
+    """Copy the policy weights (log std included) of the model at ``path`` into ``model``."""
+    source = PPO.load(path, device="cpu")
+    saved = getattr(source, LAYOUT_ATTRIBUTE, None)
+    if saved is not None and saved != run_layout:
+        raise ConfigError(
+            f"init_from: {path!r} was trained on layout {saved}, this run: {run_layout}"
+        )
+    for name in ("observation_space", "action_space"):
+        theirs, ours = getattr(source, name), getattr(model, name)
+        if theirs != ours:
+            what = "other bounds" if theirs.shape == ours.shape else f"shape {theirs.shape}"
+            raise ConfigError(
+                f"init_from: {path!r} has an {name} of {what}, this run needs shape {ours.shape}"
+            )
+    try:
+        model.policy.load_state_dict(source.policy.state_dict())
+    except RuntimeError as err:
+        first = str(err).splitlines()[0]
+        raise ConfigError(f"init_from: {path!r} does not fit ppo.net_arch: {first}") from None
 
 
 def _write_run_files(config: TrainConfig, run: Path, argv: Sequence[str]) -> None:
