@@ -183,12 +183,16 @@ def parse_set(items: Sequence[str]) -> dict[str, Any]:
 
 
 def load_train_config(
-    path: str | Path, scenario: str, overrides: Mapping[str, Any] | None = None
+    path: str | Path, block: str, overrides: Mapping[str, Any] | None = None
 ) -> TrainConfig:
-    """The ``default`` block of ``path`` merged with its ``scenario`` block and ``overrides``."""
+    """The ``default`` block of ``path`` merged with its ``block`` block and ``overrides``.
+
+    A block trains the scenario it is named after unless it names one (``scenario: ...``), so
+    one scenario can have several blocks, such as the stages of a curriculum.
+    """
     blocks = load_yaml(path)
-    data = deep_merge(blocks.get("default", {}), blocks.get(scenario, {}))
-    data = deep_merge({**data, "scenario": scenario}, overrides or {})
+    data = deep_merge(blocks.get("default", {}), blocks.get(block, {}))
+    data = deep_merge({"scenario": block, **data}, overrides or {})
     config = from_dict(TrainConfig, data)
     config.env_config()
     for name in config.mix:

@@ -36,7 +36,11 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``corca train`` and ``train/train_ppo.py``."""
     parser = argparse.ArgumentParser(prog="corca train", description=__doc__)
     parser.add_argument("--config", default=str(configs_dir() / "train" / "ppo.yaml"))
-    parser.add_argument("--scenario", default="random_arena", help="YAML block and scenario")
+    parser.add_argument(
+        "--scenario",
+        default="random_arena",
+        help="YAML block; trains the scenario of that name unless the block names its own",
+    )
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="dotted override, value parsed as YAML (ppo.n_steps=128)")  # fmt: skip
     parser.add_argument("--seed", type=int)
@@ -44,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--n-envs", type=int, dest="n_envs", help="env copies")
     parser.add_argument("--subprocess", action=argparse.BooleanOptionalAction, default=None)
     parser.add_argument("--torch-threads", type=int, dest="torch_threads")
-    parser.add_argument("--out", help="run folder (default runs/train/<scenario>_seed<seed>)")
+    parser.add_argument("--out", help="run folder (default runs/train/<block>_seed<seed>)")
     parser.add_argument(
         "--resume", help="checkpoint .zip: continue its run (config.yaml) up to total_timesteps"
     )
@@ -66,7 +70,7 @@ def _resolve(args: argparse.Namespace) -> tuple[TrainConfig, Path]:
         config = from_dict(TrainConfig, deep_merge(load_yaml(saved), overrides))
         return config, run
     config = load_train_config(args.config, args.scenario, overrides)
-    run = Path(args.out or f"runs/train/{config.scenario}_seed{config.seed}")
+    run = Path(args.out or f"runs/train/{args.scenario}_seed{config.seed}")
     if (run / "config.yaml").exists():
         raise ConfigError(f"{run} already holds a run: pass another --out or --resume")
     return config, run

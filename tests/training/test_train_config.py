@@ -41,3 +41,18 @@ def test_exponent_floats_read_as_numbers_in_set_and_in_files(tmp_path) -> None:
     blocks.write_text("default:\n  ppo: {learning_rate: 3E-5}\n", encoding="utf-8")
     assert load_train_config(blocks, "crossing").ppo.learning_rate == 3e-5
     assert parse_set(["eval.scenarios=[e5]"]) == {"eval": {"scenarios": ["e5"]}}
+
+
+def test_a_block_may_name_its_own_scenario(tmp_path) -> None:
+    from corca_env.training.train import _resolve, build_parser
+
+    blocks = tmp_path / "ppo.yaml"
+    blocks.write_text(
+        "default:\n  total_timesteps: 7\ncrossing_stage2:\n  scenario: crossing\n  n_envs: 2\n",
+        encoding="utf-8",
+    )
+    args = build_parser().parse_args(["--config", str(blocks), "--scenario", "crossing_stage2"])
+    config, run = _resolve(args)
+    assert (config.scenario, config.n_envs, config.total_timesteps) == ("crossing", 2, 7)
+    assert run.name == "crossing_stage2_seed0"
+    assert load_train_config(blocks, "crossing").n_envs == 1  # no block: the default only
