@@ -43,6 +43,10 @@ Definitions (thresholds in :class:`~corca_env.config.MonitorConfig`):
   the flag, not the count); members of a cluster that is a collision (and did not merge with a
   deadlock) never are.
 * **Stuck** (navground): active, not at its goal, speed below ``stuck_speed_mps``; no duration.
+* **Stalled**: active, not at its goal, and not ``progress_eps_m`` closer to its goal for the
+  last ``t_deadlock_s`` (a goal change restarts the clock). Unlike a deadlock it needs no halt,
+  so it also catches robots that dither in place faster than ``v_halt_mps`` (a learned policy
+  can); a *stall* is counted once each time a robot's clock passes ``t_deadlock_s``.
 
 The three halt counts are the paper's Table 1 rows "a single robot halts", "several robots halt at
 different locations" and "several robots halt at a single location (deadlock or collision)".
@@ -79,7 +83,8 @@ _MARK = 9  # at a root: last step at which a member made progress
 _IDX = 10  # scratch: indices of the halted robots
 _PARENT = 11  # scratch: union-find parent of each halted robot (local index)
 _SIZE = 12  # scratch: component size at each local root
-_INT_ROWS = 13
+_NP_SINCE = 13  # step of the robot's last progress towards its goal (or goal change)
+_INT_ROWS = 14
 
 # Rows of the float64 state, shape (_FLOAT_ROWS, N).
 _SPEED = 0  # this step's linear speed
@@ -88,7 +93,10 @@ _REF_GX = 2  # the goal it then had
 _REF_GY = 3
 _ZONE = 4  # PCS zone radius
 _DIST = 5  # scratch: this step's goal distance
-_FLOAT_ROWS = 6
+_NP_REF = 6  # goal distance at the robot's last progress (inf: restart the clock)
+_NP_GX = 7  # the goal it then had
+_NP_GY = 8
+_FLOAT_ROWS = 9
 
 # Entries of the int64 counters.
 _STEP = 0
@@ -102,10 +110,12 @@ _DEADLOCK_STEPS = 7  # robot-steps flagged in_deadlock
 _CLUSTERED = 8  # robots in a cluster after the last step
 _N_HALT = 9  # t_halt_s in steps
 _N_DEADLOCK = 10  # t_deadlock_s in steps
-_COUNTERS = 11
+_STALLS = 11
+_STALL_STEPS = 12  # robot-steps flagged stalled
+_COUNTERS = 13
 
-# Rows of the per-step flags, shape (4, N): the fields of MonitorFlags, in order.
-_F_HALTED, _F_OVERLAP, _F_DEADLOCK, _F_STUCK = 0, 1, 2, 3
+# Rows of the per-step flags, shape (5, N): the fields of MonitorFlags, in order.
+_F_HALTED, _F_OVERLAP, _F_DEADLOCK, _F_STUCK, _F_STALLED = 0, 1, 2, 3, 4
 
 
 @dataclass(frozen=True)
@@ -118,12 +128,14 @@ class MonitorFlags:
         in_deadlock: Member of a deadlocked cluster whose no-progress clock is past
             ``t_deadlock_s``.
         stuck: Navground's stuck: speed below ``stuck_speed_mps`` with the task unfinished.
+        stalled: No ``progress_eps_m`` of progress towards the goal for ``t_deadlock_s``.
     """
 
     halted: np.ndarray
     in_overlap: np.ndarray
     in_deadlock: np.ndarray
     stuck: np.ndarray
+    stalled: np.ndarray
 
 
 def steps_for(duration_s: float, dt_s: float) -> int:
@@ -179,6 +191,32 @@ def component_labels(adjacency: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def _stall_clock(
+    i: int,
+    pos: np.ndarray,
+    goals: np.ndarray,
+    ints: np.ndarray,
+    floats: np.ndarray,
+    counts: np.ndarray,
+    step: int,
+    eps: float,
+    flags: np.ndarray,
+) -> None:
+    """Restart robot ``i``'s no-progress clock on progress or a new goal, else flag a stall."""
+    gx, gy = goals[i, 0], goals[i, 1]
+    dist = math.hypot(gx - pos[i, 0], gy - pos[i, 1])
+    if dist <= floats[_NP_REF, i] - eps or gx != floats[_NP_GX, i] or gy != floats[_NP_GY, i]:
+        floats[_NP_REF, i], floats[_NP_GX, i], floats[_NP_GY, i] = dist, gx, gy
+        ints[_NP_SINCE, i] = step
+        return
+    waited = step - ints[_NP_SINCE, i]
+    if waited >= counts[_N_DEADLOCK]:
+        flags[_F_STALLED, i] = True
+        counts[_STALL_STEPS] += 1
+        counts[_STALLS] += waited == counts[_N_DEADLOCK]
+
+
+@njit(cache=True)
 def _step(
     vel: np.ndarray,
     turn: np.ndarray,
@@ -222,6 +260,10 @@ def _step(
         if unfinished and speed < v_stuck:
             flags[_F_STUCK, i] = True
             ints[_STUCK, i] += 1
+        if unfinished:
+            _stall_clock(i, pos, goals, ints, floats, counts, step, eps, flags)
+        else:
+            floats[_NP_REF, i] = math.inf
     counts[_HALTED_STEPS] += m
     if m < 2:
         counts[_SINGLE] += onsets  # at most one: the only halted robot has just halted
@@ -377,6 +419,8 @@ class DeadlockMonitor:
         self._ints = np.zeros((_INT_ROWS, n), dtype=np.int64)
         self._ints[_ROOT] = -1
         self._floats = np.zeros((_FLOAT_ROWS, n))
+        self._floats[_NP_REF] = math.inf
+        self._floats[[_NP_GX, _NP_GY]] = math.nan
         self._floats[_ZONE] = np.asarray(setup.radii_m, float) + (
             np.asarray(setup.max_speeds_mps, float) * config.pcs_horizon_s
         )
@@ -389,7 +433,7 @@ class DeadlockMonitor:
 
     def update(self, record: StepRecord) -> MonitorFlags:
         """Advance by one step and return the per-robot flags (fresh arrays each step)."""
-        flags = np.zeros((4, self._floats.shape[1]), dtype=np.bool_)
+        flags = np.zeros((5, self._floats.shape[1]), dtype=np.bool_)
         _step(
             record.velocities_world,
             record.turn_rates_radps,
@@ -404,7 +448,7 @@ class DeadlockMonitor:
             self._params,
             flags,
         )
-        return MonitorFlags(flags[0], flags[1], flags[2], flags[3])
+        return MonitorFlags(flags[0], flags[1], flags[2], flags[3], flags[4])
 
     @property
     def speeds(self) -> np.ndarray:
@@ -449,6 +493,16 @@ class DeadlockMonitor:
     def deadlock_steps(self) -> int:
         """Robot-steps flagged ``in_deadlock``."""
         return int(self._counts[_DEADLOCK_STEPS])
+
+    @property
+    def stalls(self) -> int:
+        """Times a robot's no-progress clock passed ``t_deadlock_s``."""
+        return int(self._counts[_STALLS])
+
+    @property
+    def stall_steps(self) -> int:
+        """Robot-steps flagged ``stalled``."""
+        return int(self._counts[_STALL_STEPS])
 
     @property
     def stuck_steps(self) -> np.ndarray:

@@ -27,6 +27,8 @@ step, each worth ``dt_s``):
 * ``halt_time_s``, ``deadlock_time_s``, ``stuck_time_s``: robot-seconds halted, flagged
   ``in_deadlock`` (from the moment it is recognized; collision clusters never are) and stuck,
   from the monitor's tallies; ``stuck_time_per_robot_s`` lists the stuck time of each robot.
+* ``stalls``, ``stall_time_s``: the monitor's stalls (a robot ``t_deadlock_s`` without
+  ``progress_eps_m`` of progress, halted or not) and robot-seconds flagged ``stalled``.
 * ``speed_histogram``: counts of active samples per ``speed_bin_mps`` bin from 0 to the fleet's
   top speed; the last bin also holds speeds above it.
 
@@ -297,6 +299,8 @@ class EpisodeMetrics:
             "halt_time_s": mon.halted_steps * dt,
             "deadlock_time_s": mon.deadlock_steps * dt,
             "stuck_time_s": int(mon.stuck_steps.sum()) * dt,
+            "stalls": mon.stalls,
+            "stall_time_s": mon.stall_steps * dt,
             "stuck_time_per_robot_s": [int(k) * dt for k in mon.stuck_steps],
             "speed_histogram": [int(k) for k in self._histogram],
         }

@@ -263,3 +263,34 @@ def test_component_labels(edges: list[tuple[int, int]], expected: list[int]) -> 
     for i, j in edges:
         adj[i, j] = adj[j, i] = True
     assert component_labels(adj).tolist() == expected
+
+
+def test_a_robot_dithering_in_place_is_stalled_but_never_halted(make_script, config) -> None:
+    s = make_script([[0.0, 0.0]], [[10.0, 0.0]])
+    m = DeadlockMonitor(config, s.setup)
+    flags = [f for k in range(300) for f in run(m, s, 1, vel=[[0.3 if k % 2 else -0.3, 0.0]])]
+    assert not any(f.halted[0] for f in flags)  # 0.3 m/s back and forth: never slow
+    assert [f.stalled[0] for f in flags].index(True) == N_DEADLOCK  # the clock starts at step 1
+    assert (m.stalls, m.stall_steps, m.deadlocks) == (1, 300 - N_DEADLOCK, 0)
+
+
+def test_progress_or_a_new_goal_ends_a_stall_and_the_next_one_counts_again(
+    make_script, config
+) -> None:
+    s = make_script([[0.0, 0.0]], [[10.0, 0.0]])
+    m = DeadlockMonitor(config, s.setup)
+    run(m, s, N_DEADLOCK + 5, vel=[[0.0, 0.0]])
+    assert m.stalls == 1
+    assert not run(m, s, 1, vel=[[2.5, 0.0]])[-1].stalled[0]  # 0.25 m closer in one step
+    assert run(m, s, N_DEADLOCK, vel=[[0.0, 0.0]])[-1].stalled[0]
+    s.goals[0] = [-10.0, 0.0]  # farther, but a new goal restarts the clock
+    assert not run(m, s, 1)[-1].stalled[0]
+    assert m.stalls == 2
+
+
+def test_at_goal_or_inactive_robots_never_stall(make_script, config) -> None:
+    s = make_script([[0.0, 0.0], [5.0, 0.0]], [[0.0, 0.0], [9.0, 0.0]])
+    s.at_goal[0], s.active[1] = True, False
+    m = DeadlockMonitor(config, s.setup)
+    assert not any(f.stalled.any() for f in run(m, s, 3 * N_DEADLOCK))
+    assert m.stalls == 0
