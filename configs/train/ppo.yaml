@@ -24,7 +24,7 @@ default:
     net_arch: [64, 64]
   eval: {every_steps: 0, episodes: 2, seed: 10000}
 
-# The shipped baseline (models/ppo_baseline): copy 0 runs random rooms, copy 1 the walled
+# Stage 0 of the shipped baseline (models/ppo_baseline): copy 0 runs random rooms, copy 1 the walled
 # crossing (walls nearby), copy 2 the 2 m head-on corridor; robots park on arrival; sonar + the
 # 4 nearest perceived neighbours; the passing-side shaping term (oncoming robots on the right).
 # antipodal_jittered and roaming stay unseen for evaluation.
@@ -36,4 +36,35 @@ random_arena:
   observation: {neighbors: 4, frame_stack: 1}
   reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05, passing: 0.05}
   ppo: {n_epochs: 10}
+  eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}
+
+# The two fine-tuning stages of the shipped baseline (models/ppo_baseline). Each starts from the
+# weights of the stage before it (init_from: the default run folder of that stage's
+# `corca train --scenario <block>`), with a fresh optimizer, on the same observation. Both add
+# the `touching` term (per step in contact with another robot): from scratch it makes policies
+# timid, but on a policy that already drives to its goals it takes the pushing out.
+baseline_stage1:  # corridor-heavy: two of four copies are the 2 m head-on corridor
+  scenario: random_arena
+  init_from: runs/train/random_arena_seed0/model.zip
+  total_timesteps: 1500000
+  n_envs: 4
+  mix: [crossing, corridor_headon, corridor_headon]
+  checkpoint_every: 500000
+  observation: {neighbors: 4, frame_stack: 1}
+  reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05, passing: 0.05,
+           touching: -0.2}
+  ppo: {n_epochs: 10}
+  eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}
+
+baseline_stage2:  # crossing-heavy, a third of the learning rate: win the crossing back
+  scenario: random_arena
+  init_from: runs/train/baseline_stage1_seed0/model.zip
+  total_timesteps: 1500000
+  n_envs: 5
+  mix: [crossing, crossing, corridor_headon, corridor_headon]
+  checkpoint_every: 500000
+  observation: {neighbors: 4, frame_stack: 1}
+  reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05, passing: 0.05,
+           touching: -0.2}
+  ppo: {n_epochs: 10, learning_rate: 1.0e-4}
   eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}

@@ -137,7 +137,10 @@ class TrainConfig:
         require(self.checkpoint_every >= 1, "checkpoint_every", self.checkpoint_every, ">= 1")
         if self.init_from is not None:
             require(
-                Path(self.init_from).is_file(), "init_from", self.init_from, "an existing model.zip"
+                Path(self.init_from).is_file(),
+                "init_from",
+                self.init_from,
+                "an existing model.zip (run the stage that writes it first, or set init_from)",
             )
         for key in ("observation", "reward"):
             require(key not in self.env, f"env.{key}", self.env.get(key), f"the top-level {key}")

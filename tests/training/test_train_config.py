@@ -1,3 +1,5 @@
+import itertools
+
 import pytest
 
 from corca_env.config import ConfigError
@@ -56,3 +58,15 @@ def test_a_block_may_name_its_own_scenario(tmp_path) -> None:
     assert (config.scenario, config.n_envs, config.total_timesteps) == ("crossing", 2, 7)
     assert run.name == "crossing_stage2_seed0"
     assert load_train_config(blocks, "crossing").n_envs == 1  # no block: the default only
+
+
+def test_each_baseline_stage_starts_from_the_default_run_folder_of_the_one_before() -> None:
+    from corca_env.config import load_yaml
+
+    blocks = load_yaml(PPO_YAML)
+    chain = ["random_arena", "baseline_stage1", "baseline_stage2"]
+    for before, stage in itertools.pairwise(chain):
+        assert blocks[stage]["init_from"] == f"runs/train/{before}_seed0/model.zip"
+        assert blocks[stage]["scenario"] == "random_arena"
+    with pytest.raises(ConfigError, match=r"init_from=.*run the stage that writes it first"):
+        load_train_config(PPO_YAML, "baseline_stage1", {"init_from": "runs/train/none/model.zip"})
