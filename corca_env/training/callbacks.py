@@ -25,7 +25,7 @@ from corca_env.training.policy import save_model
 
 
 def fleet_rates(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
-    """Success rate and per-hour contact, collision and deadlock rates over episode summaries.
+    """Success rate and per-hour contact, collision, deadlock and stall rates over episodes.
 
     Rates are totals over the summed simulated time, so short and long episodes weigh by time.
     """
@@ -37,6 +37,7 @@ def fleet_rates(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
         "contacts_per_hour": contacts / hours,
         "collisions_per_hour": sum(e["collisions"] for e in episodes) / hours,
         "deadlocks_per_hour": sum(e["deadlocks"] for e in episodes) / hours,
+        "stalls_per_hour": sum(e["stalls"] for e in episodes) / hours,
         "mean_speed_mps": sum(e["mean_speed_mps"] for e in episodes) / len(episodes),
     }
 
