@@ -17,9 +17,9 @@ from collections.abc import Callable
 from typing import Any
 
 import corca_env
-from corca_env.envs import observation as obs_encoding
 from corca_env.evaluation import Experiment, PolicySpec, evaluate
 from corca_env.policies.team import make_team, policy_seeds
+from corca_env.sim import episode as episode_module
 
 
 def _timed(name: str, totals: dict[str, float], fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -38,12 +38,14 @@ def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]
     totals: dict[str, float] = defaultdict(float)
     env = corca_env.parallel_env("roaming", duration_s=duration_s)
     env.reset(seed=seed)
-    env._world.step = _timed("physics", totals, env._world.step)  # type: ignore[method-assign]
-    env._sonar.scan = _timed("sonar", totals, env._sonar.scan)  # type: ignore[method-assign]
-    env._perception.perceive = _timed("perception", totals, env._perception.perceive)  # type: ignore[method-assign]
-    env._metrics.update = _timed("metrics", totals, env._metrics.update)  # type: ignore[method-assign]
-    encode = obs_encoding.encode_frames
-    obs_encoding.encode_frames = _timed("observation", totals, encode)
+    core = env.core
+    core.world.step = _timed("physics", totals, core.world.step)  # type: ignore[method-assign]
+    sonar, neighbors = core.sensors.sensors
+    sonar.measure = _timed("sonar", totals, sonar.measure)  # type: ignore[method-assign]
+    neighbors.measure = _timed("perception", totals, neighbors.measure)  # type: ignore[method-assign]
+    core.metrics.update = _timed("metrics", totals, core.metrics.update)  # type: ignore[method-assign]
+    encode = episode_module.encode_frames
+    episode_module.encode_frames = _timed("observation", totals, encode)
     team = make_team(policy)
     team.reset(dict(zip(env.agents, policy_seeds(seed, len(env.agents)), strict=True)))
     steps = 0
@@ -60,7 +62,7 @@ def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]
             totals["env step"] += time.perf_counter() - end
             steps += 1
     finally:
-        obs_encoding.encode_frames = encode
+        episode_module.encode_frames = encode
     inner = sum(totals[k] for k in ("physics", "sonar", "perception", "metrics", "observation"))
     totals["env bookkeeping (arrivals, records, agents)"] = totals["env step"] - inner
     return {k: v / steps * 1e6 for k, v in totals.items()}

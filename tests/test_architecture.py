@@ -1,17 +1,20 @@
-"""Imports point downward only (shared/DESIGN.md), and policies never touch the simulator."""
+"""Imports point downward only, the core is framework-free, the adapter thin, kernels narrow."""
 
 import ast
 from pathlib import Path
+
+import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "corca_env"
 RANK = {
     "config": 0, "data_types": 0, "geometry": 0, "atomic": 0,
     "physics": 1, "scenarios": 1, "metrics": 1,
     "sensors": 2, "policies": 2,
-    "envs": 3,
-    "evaluation": 4,
-    "training": 5,
-    "cli": 6, "__init__": 6,
+    "sim": 3,
+    "envs": 4,
+    "evaluation": 5,
+    "training": 6,
+    "cli": 7, "__init__": 7,
 }  # fmt: skip
 # Deliberate, lazy exceptions: the registry's ``sb3:PATH`` factory imports the SB3 adapter only
 # when such a policy is asked for (torch stays out of the env), and the CLI dispatches to all.
@@ -61,3 +64,129 @@ def test_policies_never_import_the_simulator_or_the_env() -> None:
                 names = [a.name for a in node.names]
             for name in names:
                 assert not any(name == b or name.startswith(b + ".") for b in banned), (path, name)
+
+
+def _module_imports(path: Path) -> set[str]:
+    """Every module name ``path`` imports at any level (``import a.b`` gives ``a.b``)."""
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+        elif isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+    return names
+
+
+CORE_LAYERS = ("config.py", "data_types.py", "geometry.py", "physics", "scenarios", "metrics",
+               "sensors", "sim")  # fmt: skip
+
+
+def test_the_core_imports_neither_pettingzoo_nor_gymnasium() -> None:
+    offenders = []
+    for layer in CORE_LAYERS:
+        target = PACKAGE / layer
+        for path in [target] if target.suffix == ".py" else target.rglob("*.py"):
+            for name in _module_imports(path):
+                if name.split(".")[0] in ("pettingzoo", "gymnasium", "torch", "stable_baselines3"):
+                    offenders.append(f"{path.relative_to(PACKAGE)} imports {name}")
+    assert not offenders, offenders
+
+
+def test_the_pettingzoo_adapter_is_thin() -> None:
+    lines = (PACKAGE / "envs" / "corca_env.py").read_text(encoding="utf-8").count("\n")
+    assert lines <= 300, f"envs/corca_env.py has {lines} lines"
+
+
+def _module_name(path: Path) -> str:
+    parts = ("corca_env", *path.relative_to(PACKAGE).with_suffix("").parts)
+    return ".".join(parts).removesuffix(".__init__")
+
+
+def _top_level_graph() -> dict[str, set[str]]:
+    """Module -> corca_env modules it imports anywhere (lazy and TYPE_CHECKING imports too).
+
+    ``from pkg import sub`` of a submodule links to the submodule, not the package.
+    """
+    paths = {_module_name(path): path for path in PACKAGE.rglob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for module, path in paths.items():
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                subs = {f"{node.module}.{a.name}" for a in node.names}
+                deps |= (subs & paths.keys()) or {node.module}
+            elif isinstance(node, ast.Import):
+                deps |= {a.name for a in node.names}
+        graph[module] = {d for d in deps if d in paths}
+    return graph
+
+
+def test_no_import_cycle_between_modules() -> None:
+    graph = _top_level_graph()
+    cycles = []
+
+    def visit(node: str, trail: list[str]) -> None:
+        for dep in sorted(graph.get(node, ())):
+            if dep in trail:
+                cycles.append(" -> ".join([*trail[trail.index(dep) :], dep]))
+            elif dep in graph and dep not in done:
+                visit(dep, [*trail, dep])
+        done.add(node)
+
+    done: set[str] = set()
+    for start in sorted(graph):
+        if start not in done:
+            visit(start, [start])
+    assert not cycles, cycles
+
+
+MAX_PARAMETERS = 10
+# Kernels that still take more than MAX_PARAMETERS arguments, with their count today. The list may
+# only shrink: a new wide function fails the test, and so does a listed one that got narrower
+# (take it off the list). RVO2's obstacle routine keeps its shape: it mirrors RVO2's
+# computeNewVelocity argument for argument so the differential test reads line by line.
+WIDE_FUNCTIONS = {
+    ("metrics/monitor.py", "_step"): 12,
+    ("metrics/summary.py", "_fold"): 12,
+    ("policies/corca/close_quarters.py", "guard_turns"): 11,
+    ("policies/corca/planning.py", "shape_preference"): 16,
+    ("policies/corca/planning.py", "plan_preferences"): 18,
+    ("policies/corca/planning.py", "advance_recovery"): 14,
+    ("policies/corca/planning.py", "squeezed"): 13,
+    ("policies/corca/planning.py", "corca_velocities"): 23,
+    ("policies/corca/policy.py", "guard_close_quarters"): 13,
+    ("policies/corca/policy.py", "velocities"): 14,
+    ("policies/orca/lines.py", "add_agent_lines"): 12,
+    ("policies/orca/velocity.py", "build_lines"): 13,
+    ("policies/orca/velocity.py", "compute_new_velocity"): 14,
+    ("policies/orca/velocity.py", "compute_new_velocities"): 11,
+    ("sim/encoding.py", "_encode"): 13,
+}
+
+
+def _parameter_counts() -> dict[tuple[str, str], int]:
+    counts = {}
+    for path in PACKAGE.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                a = node.args
+                names = [*a.posonlyargs, *a.args, *a.kwonlyargs]
+                count = len(names) + bool(a.vararg) + bool(a.kwarg)
+                if names and names[0].arg in ("self", "cls"):
+                    count -= 1
+                counts[(str(path.relative_to(PACKAGE)), node.name)] = count
+    return counts
+
+
+def test_no_new_function_over_ten_parameters() -> None:
+    wide = {key: n for key, n in _parameter_counts().items() if n > MAX_PARAMETERS}
+    new = {key: n for key, n in wide.items() if key not in WIDE_FUNCTIONS}
+    assert not new, f"functions over {MAX_PARAMETERS} parameters: {new}"
+
+
+@pytest.mark.parametrize("key", sorted(WIDE_FUNCTIONS))
+def test_listed_wide_functions_only_get_narrower(key: tuple[str, str]) -> None:
+    count = _parameter_counts().get(key, 0)
+    assert count == WIDE_FUNCTIONS[key], (
+        f"{key} now takes {count} parameters: update WIDE_FUNCTIONS (drop it if <= 10)"
+    )

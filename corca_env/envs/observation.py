@@ -1,143 +1,15 @@
-"""The flat RL observation: its layout, its bounds and a vectorized encoder for all robots.
-
-Per frame, in this order (all in the robot's body frame, all within ``[-1, 1]`` or ``[0, 1]``):
-
-* ``sonar``: 16 ranges divided by the sonar's maximum range;
-* ``goal``: distance to the goal divided by :data:`GOAL_SCALE_M` (capped at 1), then the
-  cosine and sine of the goal bearing;
-* ``odometry``: forward and sideways speed over the speed limit, turn rate over its limit;
-* ``neighbors`` (``observation.neighbors`` slots, nearest first): relative position over the
-  perception range, relative velocity over twice the speed limit, and a presence flag.
-
-With ``frame_stack > 1`` the frames are concatenated, oldest first.
-"""
+"""The Gymnasium space of the flat observation (layout, encoder: :mod:`corca_env.sim.encoding`)."""
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from gymnasium import spaces
 
 from corca_env.config import EnvConfig
-from corca_env.sensors.sonar import NUM_TRANSDUCERS
-
-GOAL_SCALE_M = 10.0
-"""Goal distances beyond this read 1."""
-
-NEIGHBOR_SLOT_SIZE = 5
-
-
-def frame_size(config: EnvConfig) -> int:
-    """Length of one observation frame."""
-    return NUM_TRANSDUCERS + 3 + 3 + NEIGHBOR_SLOT_SIZE * config.observation.neighbors
-
-
-def feature_names(config: EnvConfig) -> list[str]:
-    """Names of the entries of one frame, in order."""
-    names = [f"sonar_{i}" for i in range(NUM_TRANSDUCERS)]
-    names += [
-        "goal_distance",
-        "goal_cos",
-        "goal_sin",
-        "speed_forward",
-        "speed_sideways",
-        "turn_rate",
-    ]
-    for k in range(config.observation.neighbors):
-        names += [f"nb{k}_{f}" for f in ("px", "py", "vx", "vy", "present")]
-    return names
+from corca_env.sim.encoding import bounds
 
 
 def observation_space(config: EnvConfig) -> spaces.Box:
     """The flat ``float32`` Box of one agent's observation."""
-    low = np.full(frame_size(config), -1.0, dtype=np.float32)
-    low[:NUM_TRANSDUCERS] = 0.0
-    low[NUM_TRANSDUCERS] = 0.0
-    stacked = np.tile(low, config.observation.frame_stack)
-    return spaces.Box(low=stacked, high=np.ones_like(stacked), dtype=np.float32)
-
-
-def encode_frames(
-    config: EnvConfig,
-    sonar_m: np.ndarray,
-    poses: np.ndarray,
-    velocities: np.ndarray,
-    turn_rates: np.ndarray,
-    goals: np.ndarray,
-    max_speeds: np.ndarray,
-    max_turn_rates: np.ndarray,
-    neighbor_table: np.ndarray,
-    neighbor_counts: np.ndarray,
-) -> np.ndarray:
-    """One frame for every robot, ``(N, frame_size)`` ``float32``, clipped to the space."""
-    out = np.empty((len(poses), frame_size(config)), dtype=np.float32)
-    _encode(
-        sonar_m,
-        poses,
-        velocities,
-        turn_rates,
-        goals,
-        max_speeds,
-        max_turn_rates,
-        neighbor_table,
-        neighbor_counts,
-        config.sonar.range_max_m,
-        config.perception.range_m,
-        config.observation.neighbors,
-        out,
-    )
-    return out
-
-
-@numba.njit(cache=True)
-def _clip1(value: float) -> float:
-    return min(max(value, -1.0), 1.0)
-
-
-@numba.njit(cache=True)
-def _encode(
-    sonar_m: np.ndarray,
-    poses: np.ndarray,
-    velocities: np.ndarray,
-    turn_rates: np.ndarray,
-    goals: np.ndarray,
-    max_speeds: np.ndarray,
-    max_turn_rates: np.ndarray,
-    table: np.ndarray,
-    counts: np.ndarray,
-    sonar_range_m: float,
-    perception_range_m: float,
-    slots: int,
-    out: np.ndarray,
-) -> None:
-    """Write every robot's frame into ``out`` (layout in the module docstring)."""
-    sonar_count = sonar_m.shape[1]
-    for i in range(poses.shape[0]):
-        c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
-        for k in range(sonar_count):
-            out[i, k] = min(sonar_m[i, k] / sonar_range_m, 1.0)
-        dx, dy = goals[i, 0] - poses[i, 0], goals[i, 1] - poses[i, 1]
-        gx, gy = c * dx + s * dy, -s * dx + c * dy
-        dist = np.sqrt(gx * gx + gy * gy)
-        j = sonar_count
-        out[i, j] = min(dist / GOAL_SCALE_M, 1.0)
-        out[i, j + 1] = gx / dist if dist > 1e-9 else 1.0
-        out[i, j + 2] = gy / dist if dist > 1e-9 else 0.0
-        vx, vy = velocities[i, 0], velocities[i, 1]
-        out[i, j + 3] = _clip1((c * vx + s * vy) / max_speeds[i])
-        out[i, j + 4] = _clip1((-s * vx + c * vy) / max_speeds[i])
-        out[i, j + 5] = _clip1(turn_rates[i] / max_turn_rates[i])
-        j += 6
-        for k in range(slots):
-            base = j + NEIGHBOR_SLOT_SIZE * k
-            if k >= counts[i]:
-                for f in range(NEIGHBOR_SLOT_SIZE):
-                    out[i, base + f] = 0.0
-                continue
-            px, py = table[i, k, 0], table[i, k, 1]
-            rvx, rvy = table[i, k, 2] - vx, table[i, k, 3] - vy
-            out[i, base] = _clip1((c * px + s * py) / perception_range_m)
-            out[i, base + 1] = _clip1((-s * px + c * py) / perception_range_m)
-            out[i, base + 2] = _clip1((c * rvx + s * rvy) / (2 * max_speeds[i]))
-            out[i, base + 3] = _clip1((-s * rvx + c * rvy) / (2 * max_speeds[i]))
-            out[i, base + 4] = 1.0
+    low, high = bounds(config)
+    return spaces.Box(low=low, high=high, dtype=np.float32)

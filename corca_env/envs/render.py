@@ -8,15 +8,13 @@ from __future__ import annotations
 
 import os
 from collections import deque
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from corca_env.physics.robot import footprint_segments
 from corca_env.sensors.sonar import HEADINGS_DEG, MOUNTS_BODY_M
-
-if TYPE_CHECKING:
-    from corca_env.envs.corca_env import CorcaParallelEnv
+from corca_env.sim.frame import Frame
 
 PIXELS_PER_M = 60
 TRAIL_LENGTH = 150
@@ -34,7 +32,7 @@ PALETTE = (
 
 
 class Renderer:
-    """Draws a :class:`CorcaParallelEnv` frame by frame (sonar rays only where they echo).
+    """Draws :class:`~corca_env.sim.frame.Frame` snapshots (sonar rays only where they echo).
 
     Args:
         mode: ``rgb_array`` or ``human``.
@@ -69,34 +67,34 @@ class Renderer:
             ((xy[:, 0] - bounds[0]) * PIXELS_PER_M, height - (xy[:, 1] - bounds[1]) * PIXELS_PER_M)
         ).astype(int)
 
-    def draw(self, env: CorcaParallelEnv) -> np.ndarray | None:
-        """Draw the current state; return the RGB image in ``rgb_array`` mode."""
+    def draw(self, frame: Frame) -> np.ndarray | None:
+        """Draw one snapshot; return the RGB image in ``rgb_array`` mode."""
         pg = self._pg
-        x0, y0, x1, y1 = env.spec.bounds
+        x0, y0, x1, y1 = frame.bounds
         bounds = (x0 - 0.5, y0 - 0.5, x1 + 0.5, y1 + 0.5)
         width = int((bounds[2] - bounds[0]) * PIXELS_PER_M)
         height = int((bounds[3] - bounds[1]) * PIXELS_PER_M)
         surface = pg.Surface((width, height))
         surface.fill(BACKGROUND)
         px = lambda xy: self._to_px(np.asarray(xy, float).reshape(-1, 2), bounds, height)  # noqa: E731
-        for a, b in env.spec.walls:
+        for a, b in frame.walls:
             pg.draw.line(surface, WALL, *px([a, b]), 4)
-        poses = env._poses
+        poses = frame.poses
         n = len(poses)
         if len(self._trails) != n:
             self._trails = [deque(maxlen=TRAIL_LENGTH) for _ in range(n)]
         centres = px(poses[:, :2])
-        self._draw_sonar(surface, env, px)
-        boxes = footprint_segments(env._corners, poses).reshape(n, 4, 4)[:, :, :2]
+        self._draw_sonar(surface, frame, px)
+        boxes = footprint_segments(frame.corners_body, poses).reshape(n, 4, 4)[:, :, :2]
         for i in range(n):
             colour = PALETTE[i % len(PALETTE)]
             self._trails[i].append(tuple(centres[i]))
             if len(self._trails[i]) > 1:
                 pg.draw.lines(surface, TRAIL, False, list(self._trails[i]), 2)
-            goal = px(env._goals[i])[0]
+            goal = px(frame.goals[i])[0]
             pg.draw.circle(surface, colour, goal, 8, 2)
             pg.draw.line(surface, colour, goal - 6, goal + 6, 2)
-            if not env._active[i]:
+            if not frame.active[i]:
                 continue
             pg.draw.polygon(surface, colour, [tuple(p) for p in px(boxes[i])])
             nose = poses[i, :2] + 0.35 * np.array([np.cos(poses[i, 2]), np.sin(poses[i, 2])])
@@ -112,9 +110,9 @@ class Renderer:
             return None
         return np.transpose(pg.surfarray.array3d(surface), (1, 0, 2)).copy()
 
-    def _draw_sonar(self, surface: object, env: CorcaParallelEnv, px: object) -> None:
+    def _draw_sonar(self, surface: object, frame: Frame, px: object) -> None:
         pg = self._pg
-        poses, ranges = env._poses, env._sonar_m
+        poses, ranges = frame.poses, frame.sonar_m
         angles = poses[:, 2:3] + np.radians(HEADINGS_DEG)[None, :]
         c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
         mx, my = MOUNTS_BODY_M[None, :, 0], MOUNTS_BODY_M[None, :, 1]
@@ -122,7 +120,7 @@ class Renderer:
         ex, ey = ox + ranges * np.cos(angles), oy + ranges * np.sin(angles)
         starts = px(np.stack((ox, oy), -1))  # type: ignore[operator]
         ends = px(np.stack((ex, ey), -1))  # type: ignore[operator]
-        echoes = ranges < env.config.sonar.range_max_m
+        echoes = ranges < frame.sonar_range_max_m
         for a, b in zip(starts[echoes.reshape(-1)], ends[echoes.reshape(-1)], strict=True):
             pg.draw.line(surface, SONAR, a, b, 1)
 

@@ -1,19 +1,20 @@
 """Perceived neighbours: which other robots each robot knows about, and how well.
 
 This is the standard ORCA sensing assumption (relative position, velocity and radius of nearby
-robots). It sits behind :class:`NeighborPerception` so that an estimator working from sonar alone
-can replace it without touching policies or the env.
+robots). It is one :class:`~corca_env.sensors.base.Sensor` of the suite, so that an estimator
+working from sonar alone can replace it without touching policies or the env.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any
 
 import numba
 import numpy as np
 
 from corca_env.config import PerceptionConfig
+from corca_env.sensors.base import SensorInput, SensorScene
 
 
 @dataclass(frozen=True)
@@ -35,61 +36,46 @@ class PerceivedNeighbors:
         return self.table[robot, : self.counts[robot]]
 
 
-class NeighborPerception(Protocol):
-    """Turns the true robot states into what each robot perceives of the others."""
+class ExactNeighbors:
+    """The ``neighbors`` sensor of the simulator's exact state (the standard ORCA assumption).
 
-    def perceive(
-        self,
-        positions: np.ndarray,
-        velocities: np.ndarray,
-        radii: np.ndarray,
-        near: tuple[np.ndarray, np.ndarray, np.ndarray],
-        walls: np.ndarray,
-        rng: np.random.Generator,
-    ) -> PerceivedNeighbors:
-        """Perceived neighbours of every robot.
+    Robots within ``range_m`` (optionally in line of sight), with optional seeded Gaussian
+    noise on position and velocity. Its reading is a :class:`PerceivedNeighbors`.
 
-        Args:
-            positions: ``(N, 2)`` robot centres.
-            velocities: ``(N, 2)`` robot velocities.
-            radii: ``(N,)`` bounding-disc radii.
-            near: :func:`corca_env.sensors.grid.near_pairs` output with a cut-off of at least
-                the perception range (only visible robots appear in it).
-            walls: ``(W, 2, 2)`` wall segments (for line of sight).
-            rng: Source of the noise draws.
-        """
-        ...
+    Args:
+        config: Range, line of sight and noise.
+    """
 
-
-class RangePerception:
-    """Robots within ``range_m`` (optionally in line of sight), with optional Gaussian noise."""
+    name = "neighbors"
 
     def __init__(self, config: PerceptionConfig) -> None:
         self.config = config
+        self.cutoff_m = config.range_m
+        self._walls = np.zeros((0, 4))
+        self._radii = np.zeros(0)
+        self._rng = np.random.default_rng(0)
 
-    def perceive(
-        self,
-        positions: np.ndarray,
-        velocities: np.ndarray,
-        radii: np.ndarray,
-        near: tuple[np.ndarray, np.ndarray, np.ndarray],
-        walls: np.ndarray,
-        rng: np.random.Generator,
-    ) -> PerceivedNeighbors:
-        """See :meth:`NeighborPerception.perceive`."""
-        offsets, candidates, distances = near
+    def reset(self, scene: SensorScene, rng: np.random.Generator) -> None:
+        """Take the episode's walls (line of sight) and radii; noise is drawn from ``rng``."""
+        self._walls = scene.walls.reshape(-1, 4)
+        self._radii = scene.radii_m
+        self._rng = rng
+
+    def measure(self, truth: SensorInput, readings: dict[str, Any]) -> PerceivedNeighbors:
+        """Every robot's perceived neighbours after the step, nearest first."""
+        offsets, candidates, distances = truth.near
         table, counts = _neighbor_table(
-            positions,
-            velocities,
-            radii,
+            truth.poses[:, :2],
+            truth.velocities,
+            self._radii,
             offsets,
             candidates,
             distances,
-            walls.reshape(-1, 4),
+            self._walls,
             self.config.range_m,
             self.config.line_of_sight,
         )
-        return PerceivedNeighbors(table=self._add_noise(table, counts, rng), counts=counts)
+        return PerceivedNeighbors(table=self._add_noise(table, counts, self._rng), counts=counts)
 
     def _add_noise(
         self, table: np.ndarray, counts: np.ndarray, rng: np.random.Generator

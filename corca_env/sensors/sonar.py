@@ -8,10 +8,13 @@ and reports the nearest return.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from corca_env.config import SonarConfig
 from corca_env.geometry import cast_ring
+from corca_env.sensors.base import SensorInput, SensorScene
 
 MOUNTS_BODY_M = (
     np.array(
@@ -38,12 +41,23 @@ NUM_TRANSDUCERS = len(HEADINGS_DEG)
 class SonarRing:
     """Computes every robot's 16 sonar ranges from robot poses and the scene's segments.
 
+    The ring is a :class:`~corca_env.sensors.base.Sensor` named ``sonar`` whose reading is the
+    ``(N, 16)`` range array; :meth:`scan` is the same cast for explicit inputs.
+
     Args:
         config: Model, range limits and noise.
+        footprint_radius_m: Radius of the disc about a robot's centre of rotation that covers
+            its footprint (sets the neighbour cut-off: a ray can end on such a disc).
     """
 
-    def __init__(self, config: SonarConfig) -> None:
+    name = "sonar"
+
+    def __init__(self, config: SonarConfig, footprint_radius_m: float = 0.0) -> None:
         self.config = config
+        self._radius_m = footprint_radius_m
+        self._wall_rows = np.zeros((0, 4))
+        self._corners = np.zeros((4, 2))
+        self._rng = np.random.default_rng(0)
         if config.model == "single_ray":
             offsets = np.zeros(1)
         else:
@@ -59,6 +73,25 @@ class SonarRing:
     def reach_m(self) -> float:
         """Largest distance from a robot's centre at which its rays can end."""
         return self._reach_m
+
+    @property
+    def cutoff_m(self) -> float:
+        """Largest centre distance of a robot that a ray can hit."""
+        return self._reach_m + self._radius_m
+
+    def reset(self, scene: SensorScene, rng: np.random.Generator) -> None:
+        """Take the episode's walls and footprint; noise is drawn from ``rng``."""
+        self._wall_rows = scene.walls.reshape(-1, 4)
+        self._corners = scene.corners_body
+        self._rng = rng
+
+    def measure(self, truth: SensorInput, readings: dict[str, Any]) -> np.ndarray:
+        """Ranges ``(N, 16)`` of every transducer after the step (see :meth:`scan`)."""
+        offsets, candidates, _ = truth.near
+        return self.scan(
+            truth.poses, offsets, candidates, self._wall_rows, self._corners, self._radius_m,
+            self._rng,
+        )  # fmt: skip
 
     def scan(
         self,

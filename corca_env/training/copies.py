@@ -26,8 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from corca_env.envs.corca_env import REWARD_TERMS, CorcaParallelEnv
+from corca_env.envs.corca_env import CorcaParallelEnv
 from corca_env.envs.factory import parallel_env
+from corca_env.sim import step_infos
 
 StepArrays = tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]
 """Observations ``(R, D)``, rewards ``(R,)``, dones ``(R,)`` and one info dict per robot."""
@@ -98,25 +99,10 @@ class CopyRunner:
         self._returns += step.rewards
         self._lengths += step.acted
         acted = step.acted.tolist()
-        rows = zip(
-            acted, step.reward_terms.tolist(), step.halted.tolist(), step.in_deadlock.tolist(),
-            step.collided.tolist(), step.at_goal.tolist(), step.goals_reached.tolist(),
-            step.truncated.tolist(), strict=True,
-        )  # fmt: skip
-        infos: list[dict[str, Any]] = [
-            {
-                "reward_terms": dict(zip(REWARD_TERMS, terms, strict=True)),
-                "halted": halted,
-                "in_deadlock": in_deadlock,
-                "collided": collided,
-                "at_goal": at_goal,
-                "goals_reached": reached,
-                "TimeLimit.truncated": truncated,
-            }
-            if live
-            else {}
-            for live, terms, halted, in_deadlock, collided, at_goal, reached, truncated in rows
-        ]
+        infos = step_infos(step)
+        for info, truncated in zip(infos, step.truncated.tolist(), strict=True):
+            if info:
+                info["TimeLimit.truncated"] = truncated
         for i in np.flatnonzero(dones).tolist():
             info = infos[i]
             info["terminal_observation"] = step.observations[i]

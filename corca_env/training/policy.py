@@ -20,7 +20,7 @@ from stable_baselines3 import PPO
 from corca_env.atomic import publish
 from corca_env.config import EnvConfig, ObservationConfig, PerceptionConfig, SonarConfig
 from corca_env.data_types import RobotObservation
-from corca_env.envs import observation as obs_encoding
+from corca_env.sim import encoding as obs_encoding
 
 LAYOUT_ATTRIBUTE = "corca_observation_layout"
 """Model attribute, saved in the zip, holding the training observation layout (:func:`layout`)."""
@@ -59,7 +59,7 @@ def _layout_config(saved: Mapping[str, Any]) -> EnvConfig:
 
 
 def encode_frame(observation: RobotObservation, config: EnvConfig) -> np.ndarray:
-    """One flat frame of ``observation`` as :func:`~corca_env.envs.observation.encode_frames`."""
+    """One flat frame of ``observation`` as :func:`~corca_env.sim.encoding.encode_frames`."""
     pose = np.array([[*observation.position_world, observation.heading_rad]])
     table = observation.neighbors[None, :, :]
     return obs_encoding.encode_frames(

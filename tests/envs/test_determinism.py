@@ -89,7 +89,9 @@ def test_removed_robots_leave_the_world() -> None:
             for k, agent in enumerate(seen.agents):
                 rel = seen.neighbors[k, : seen.neighbor_counts[k], :2] + seen.positions_world[k]
                 for r in removed:
-                    assert not np.any(np.all(np.isclose(rel, env._poses[r, :2]), axis=1)), agent
+                    assert not np.any(np.all(np.isclose(rel, env.frame().poses[r, :2]), axis=1)), (
+                        agent
+                    )
     assert gone == set(env.possible_agents)
 
 

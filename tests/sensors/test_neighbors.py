@@ -1,8 +1,9 @@
 import numpy as np
 
 from corca_env.config import PerceptionConfig
+from corca_env.sensors.base import SensorInput, SensorScene
 from corca_env.sensors.grid import near_pairs
-from corca_env.sensors.neighbors import RangePerception
+from corca_env.sensors.neighbors import ExactNeighbors
 
 POS = np.array([[0.0, 0.0], [3.0, 0.0], [1.0, 0.0], [9.0, 0.0]])
 VEL = np.array([[0.1, 0.0], [0.0, 0.2], [-0.3, 0.0], [0.0, 0.0]])
@@ -12,9 +13,10 @@ RADII = np.full(4, 0.4)
 def _perceive(config: PerceptionConfig, walls: np.ndarray | None = None, seed: int = 0):
     near = near_pairs(POS, np.ones(4, dtype=bool), config.range_m)
     walls = np.zeros((0, 2, 2)) if walls is None else walls
-    return RangePerception(config).perceive(
-        POS, VEL, RADII, near, walls, np.random.default_rng(seed)
-    )
+    sensor = ExactNeighbors(config)
+    sensor.reset(SensorScene(walls, RADII, np.zeros((4, 2)), 0.1), np.random.default_rng(seed))
+    poses = np.column_stack((POS, np.zeros(4)))
+    return sensor.measure(SensorInput(poses, VEL, np.zeros(4), np.ones(4, bool), near), {})
 
 
 def test_neighbours_within_range_nearest_first() -> None:

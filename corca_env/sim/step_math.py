@@ -1,6 +1,6 @@
-"""Per-step arithmetic of the env adapter, compiled: goal progress, arrivals and reward terms.
+"""Per-step arithmetic of the simulation core, compiled: goal progress, arrivals, reward terms.
 
-The env's bookkeeping is a few dozen tiny array operations per control step; as numpy calls
+The core's bookkeeping is a few dozen tiny array operations per control step; as numpy calls
 their dispatch cost more than the physics. These kernels do the same arithmetic in the same
 order (bit-identical results) in one call each.
 """
@@ -128,46 +128,40 @@ FINISH_CODES = {"park": 0, "remove": 1, "roam": 2}
 
 @numba.njit(cache=True)
 def step_outcome(
-    progress_m: np.ndarray,
+    unweighted: np.ndarray,
+    weights: np.ndarray,
     arrived: np.ndarray,
     contacts: np.ndarray,
-    passing: np.ndarray,
-    clearance: np.ndarray,
-    touching: np.ndarray,
     halted: np.ndarray,
     in_deadlock: np.ndarray,
     acted: np.ndarray,
     parked: np.ndarray,
-    weights: np.ndarray,
     finish_code: int,
     out_of_time: bool,
 ) -> tuple[np.ndarray, ...]:
-    """Reward terms and end flags of one step; rows of robots that did not act are zero / False.
+    """Weighted reward terms and end flags of one step; rows of robots that did not act are zero.
 
     Args:
-        progress_m: ``(N,)`` progress towards the goal this step.
+        unweighted: ``(K, N)`` reward terms before weighting, one row per term
+            (:data:`corca_env.sim.rewards.REWARD_TERMS` order).
+        weights: ``(K,)`` the weights of the terms, same order.
         arrived: ``(N,)`` arrivals this step.
         contacts: ``(N,)`` contacts begun this step.
-        passing: ``(N,)`` unweighted :func:`passing_side` terms.
-        clearance: ``(N,)`` unweighted :func:`clearance_deficit` terms.
-        touching: ``(N,)`` robots in contact with another robot after the step.
         halted: ``(N,)`` the monitor's halt flags.
         in_deadlock: ``(N,)`` the monitor's deadlock flags.
         acted: ``(N,)`` robots that were live agents for the step.
         parked: ``(N,)`` robots parked after the step's arrivals.
-        weights: The eight reward weights, in the order of the terms.
         finish_code: :data:`FINISH_CODES` of the finish mode (``park`` ends everyone together
             once all are parked, ``remove`` ends each robot on arrival, ``roam`` never).
         out_of_time: The step reached the time limit (live robots not terminated truncate).
 
     Returns:
         ``(terms, rewards, terminated, truncated, halted, in_deadlock, collided)``: weighted
-        terms ``(N, 8)`` (progress, arrival, collision, time, halt, passing, clearance,
-        touching),
-        their sums, and ``(N,)`` flags.
+        terms ``(N, K)``, their sums (in term order, so a zero term changes no bit of the
+        total), and ``(N,)`` flags.
     """
-    n = progress_m.shape[0]
-    terms = np.zeros((n, 8))
+    k_terms, n = unweighted.shape
+    terms = np.zeros((n, k_terms))
     rewards = np.zeros(n)
     flags = np.zeros((5, n), dtype=np.bool_)
     all_parked = True
@@ -176,16 +170,9 @@ def step_outcome(
     for i in range(n):
         if not acted[i]:
             continue
-        terms[i, 0] = progress_m[i] * weights[0]
-        terms[i, 1] = arrived[i] * weights[1]
-        terms[i, 2] = contacts[i] * weights[2]
-        terms[i, 3] = weights[3]
-        terms[i, 4] = halted[i] * weights[4]
-        terms[i, 5] = passing[i] * weights[5]
-        terms[i, 6] = clearance[i] * weights[6]
-        terms[i, 7] = touching[i] * weights[7]
-        total = 0.0  # summed in order: a zero term left off changes no bit of the total
-        for k in range(8):
+        total = 0.0
+        for k in range(k_terms):
+            terms[i, k] = unweighted[k, i] * weights[k]
             total += terms[i, k]
         rewards[i] = total
         ended = (finish_code == 0 and all_parked) or (finish_code == 1 and arrived[i])

@@ -1,6 +1,6 @@
 import numpy as np
 
-from corca_env.envs.step_math import (
+from corca_env.sim.step_math import (
     FINISH_CODES,
     clearance_deficit,
     goal_progress,
@@ -27,18 +27,22 @@ WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05, 0.1, -0.5, -2.0])
 
 
 def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tuple[np.ndarray, ...]:
+    progress, arrived, contacts = [0.05, -0.02, 0.0], [True, True, False], [2, 1, 0]
+    passing, clearance, touching = [0.5, 1.0, 0.0], [0.2, 0.0, 0.4], [True, True, False]
+    halted, in_deadlock = [True, False, True], [False, False, True]
+    time = [1.0, 1.0, 1.0]
+    unweighted = np.array(
+        [progress, arrived, contacts, time, halted, passing, clearance, touching], dtype=float
+    )
     return step_outcome(
-        np.array([0.05, -0.02, 0.0]),
-        np.array([True, True, False]),
-        np.array([2, 1, 0]),
-        np.array([0.5, 1.0, 0.0]),
-        np.array([0.2, 0.0, 0.4]),
-        np.array([True, True, False]),
-        np.array([True, False, True]),
-        np.array([False, False, True]),
+        unweighted,
+        WEIGHTS,
+        np.array(arrived),
+        np.array(contacts),
+        np.array(halted),
+        np.array(in_deadlock),
         np.array([True, False, True]),
         np.array(parked),
-        WEIGHTS,
         FINISH_CODES[finish],
         out_of_time,
     )

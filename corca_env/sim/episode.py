@@ -1,0 +1,332 @@
+"""The simulation core: one episode of N robots, index-based, with no PettingZoo or Gymnasium.
+
+An :class:`Episode` owns the pymunk world, the sensor suite, the goal schedule, the metrics, the
+episode's generators and the step count. ``reset(seed)`` starts an episode; ``advance(commands)``
+runs one control step (physics, arrivals, metrics, sensing, rewards, end flags) and returns
+:class:`StepArrays`; ``frame()`` and ``observation_batch()`` are what rendering and policies read.
+Robot ``i`` is row ``i`` of every array; names are the adapter's business.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from corca_env.config import EnvConfig
+from corca_env.data_types import EpisodeSetup, ObservationBatch, StepRecord
+from corca_env.geometry import point_segment_distance
+from corca_env.metrics import EpisodeMetrics
+from corca_env.metrics.monitor import steps_for
+from corca_env.physics.robot import footprint_corners
+from corca_env.physics.world import World
+from corca_env.scenarios import ScenarioSpec, build_scenario
+from corca_env.scenarios.registry import scenario_params
+from corca_env.scenarios.schedule import GoalSchedule
+from corca_env.sensors.base import SensorScene
+from corca_env.sensors.neighbors import PerceivedNeighbors
+from corca_env.sensors.suite import sensor_suite
+from corca_env.sim.encoding import encode_frames
+from corca_env.sim.frame import Frame
+from corca_env.sim.rewards import RewardInputs, reward_weights, unweighted_terms
+from corca_env.sim.step_math import FINISH_CODES, goal_progress, step_outcome
+
+
+class StepArrays(NamedTuple):
+    """One control step as arrays over all ``N`` robots (rows of robots that did not act: zeros).
+
+    Attributes:
+        acted: Robots that were live for this step, ``(N,)`` bool.
+        observations: Flat observations after the step, ``(N, D)`` float32.
+        rewards: ``(N,)``, the weighted sum of ``reward_terms``.
+        reward_terms: ``(N, K)`` weighted terms, columns
+            :data:`~corca_env.sim.rewards.REWARD_TERMS`.
+        terminated: ``(N,)`` bool.
+        truncated: ``(N,)`` bool (never together with ``terminated``).
+        halted: ``(N,)`` bool, the monitor's halt flag.
+        in_deadlock: ``(N,)`` bool.
+        collided: A contact began this step, ``(N,)`` bool.
+        at_goal: Parked at the final goal, ``(N,)`` bool.
+        goals_reached: Goals reached so far, ``(N,)``.
+        record: The step as the metrics saw it.
+    """
+
+    acted: np.ndarray
+    observations: np.ndarray
+    rewards: np.ndarray
+    reward_terms: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    halted: np.ndarray
+    in_deadlock: np.ndarray
+    collided: np.ndarray
+    at_goal: np.ndarray
+    goals_reached: np.ndarray
+    record: StepRecord
+
+
+class Episode:
+    """One episode of the configured scenario, advanced one control step at a time.
+
+    Args:
+        config: The env configuration (validated; the scenario is checked with a throw-away
+            draw so that bad values fail here, not at the first reset).
+    """
+
+    def __init__(self, config: EnvConfig) -> None:
+        self.config = config
+        self.num_robots = int(scenario_params(config.scenario).num_robots)
+        self.corners_body = footprint_corners(config.robot)
+        c = self.corners_body
+        self.footprint_body = np.array([c[:, 0].min(), c[:, 0].max(), c[:, 1].min(), c[:, 1].max()])
+        self.sensors = sensor_suite(config)
+        self._finish_code = FINISH_CODES[config.finish_mode]
+        self._weights = reward_weights(config.reward)
+        self._master_rng: np.random.Generator | None = None
+        self.live = np.zeros(self.num_robots, dtype=bool)
+        self.step_count = 0
+        self.last_record: StepRecord | None = None
+        build_scenario(config.scenario, config.robot.radius_m, np.random.default_rng(0))
+
+    # ------------------------------------------------------------------ lifecycle
+    def reset(self, seed: int | None = None) -> None:
+        """Start an episode; ``seed`` reseeds every generator, ``None`` continues the stream."""
+        if seed is not None or self._master_rng is None:
+            self._master_rng = np.random.default_rng(seed)
+        scenario_rng, sensor_rng, dispatch_rng = self._master_rng.spawn(3)
+        config = self.config
+        n = self.num_robots
+        self.spec: ScenarioSpec = build_scenario(
+            config.scenario, config.robot.radius_m, scenario_rng
+        )
+        roam = config.finish_mode == "roam"
+        self.schedule = GoalSchedule(self.spec, roam, dispatch_rng)
+        self.world = World(
+            self.spec.walls, self.spec.starts, self.spec.max_speeds_mps, config.robot, config.sim
+        )
+        self.radii = np.full(n, config.robot.radius_m)
+        self.sensors.reset(
+            SensorScene(self.spec.walls, self.radii, self.corners_body, config.sim.dt_s),
+            sensor_rng,
+        )
+        self._max_steps = config.max_cycles or steps_for(
+            config.duration_s or self.spec.duration_s, config.sim.dt_s
+        )
+        self.active = np.ones(n, dtype=bool)
+        self.live = np.ones(n, dtype=bool)
+        self.step_count = 0
+        self.last_record = None
+        self._snapshot()
+        self._distances = self._goal_distances()
+        self.metrics = EpisodeMetrics(
+            config.monitor,
+            EpisodeSetup(
+                dt_s=config.sim.dt_s,
+                radii_m=self.radii,
+                max_speeds_mps=self.world.limits.max_speed_mps,
+                starts_world=self.spec.starts[:, :2].copy(),
+                episodic=self.spec.episodic and not roam,
+            ),
+        )
+        self._frames: np.ndarray | None = None
+        self._sense()
+
+    def advance(self, commands: np.ndarray) -> StepArrays:
+        """One control step from ``(N, 2)`` normalized commands (rows of robots not live ignored).
+
+        Physics first, then arrivals and goals, metrics, sensing, rewards and the end flags;
+        robots that end this step are no longer :attr:`live` afterwards.
+        """
+        acted = self.live.copy()
+        schedule = self.schedule
+        commands[schedule.parked | ~self.active] = 0.0
+        events = self.world.step(commands)
+        self._snapshot()
+        contacts = np.zeros(self.num_robots, dtype=np.int64)
+        robot_contacts = 0
+        for event in events:
+            contacts[event.robot] += 1
+            if event.other >= 0:
+                contacts[event.other] += 1
+                robot_contacts += 1
+        self.step_count += 1
+        distances, progress, arrived = goal_progress(
+            self.poses, schedule.goals, self._distances, schedule.parked, self.active,
+            self.config.goal_tolerance_m,
+        )  # fmt: skip
+        if arrived.any():
+            schedule.arrive(arrived)
+            distances = self._goal_distances()
+        self._distances = distances
+        at_goal = schedule.parked.copy()
+        touching = self.world.touching()
+        record = StepRecord(
+            time_s=self.time_s,
+            positions_world=self.poses[:, :2],
+            velocities_world=self.velocities,
+            turn_rates_radps=self.turn_rates,
+            goals_world=schedule.goals.copy(),
+            at_goal=at_goal,
+            active=self.active.copy(),
+            arrived=arrived,
+            touching=touching,
+            new_robot_contacts=robot_contacts,
+            new_wall_contacts=len(events) - robot_contacts,
+        )
+        self.last_record = record
+        flags = self.metrics.update(record)
+        out_of_time = self.step_count >= self._max_steps
+        self._sense()
+        in_play = self.active & ~schedule.parked
+        inputs = RewardInputs(
+            progress, arrived, contacts, flags.halted, touching, in_play, self.poses, self.sonar_m
+        )
+        terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
+            unweighted_terms(inputs, self.config.reward, self._weights), self._weights, arrived,
+            contacts, flags.halted, flags.in_deadlock, acted, at_goal, self._finish_code,
+            out_of_time,
+        )  # fmt: skip
+        if out_of_time or terminated.any():
+            going_on = acted & ~(terminated | truncated)
+            gone = self.live & ~going_on
+            self.live &= going_on
+            if self.config.finish_mode == "remove":
+                for robot in np.flatnonzero(gone):
+                    self.active[robot] = False
+                    self.world.disable(int(robot))
+        assert self._frames is not None
+        return StepArrays(
+            acted=acted,
+            observations=self._frames.copy(),
+            rewards=rewards,
+            reward_terms=terms,
+            terminated=terminated,
+            truncated=truncated,
+            halted=halted,
+            in_deadlock=in_deadlock,
+            collided=collided,
+            at_goal=at_goal,
+            goals_reached=schedule.goals_reached.copy(),
+            record=record,
+        )
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time of the current step."""
+        return self.step_count * self.config.sim.dt_s
+
+    # ------------------------------------------------------------------ sensing
+    def _snapshot(self) -> None:
+        """Copy the world's poses, velocities and turn rates once per step, for all readers."""
+        world = self.world
+        self.poses = world.poses
+        self.velocities = world.velocities
+        self.turn_rates = world.turn_rates
+
+    def _goal_distances(self) -> np.ndarray:
+        delta = self.schedule.goals - self.poses[:, :2]
+        return np.asarray(np.hypot(delta[:, 0], delta[:, 1]))
+
+    def _sense(self) -> None:
+        """Every sensor's reading and the flat observation frames, from the step's snapshot."""
+        readings = self.sensors.measure(self.poses, self.velocities, self.turn_rates, self.active)
+        self.sonar_m: np.ndarray = readings["sonar"]
+        self.neighbors: PerceivedNeighbors = readings["neighbors"]
+        limits = self.world.limits
+        frame = encode_frames(
+            self.config,
+            self.sonar_m,
+            self.poses,
+            self.velocities,
+            self.turn_rates,
+            self.schedule.goals,
+            limits.max_speed_mps,
+            limits.max_turn_rate_radps,
+            self.neighbors.table,
+            self.neighbors.counts,
+        )
+        stack = self.config.observation.frame_stack
+        if stack == 1:
+            self._frames = frame
+        elif self._frames is None:
+            self._frames = np.tile(frame, (1, stack))
+        else:
+            width = frame.shape[1]
+            self._frames = np.concatenate((self._frames[:, width:], frame), axis=1)
+
+    @property
+    def flat_observations(self) -> np.ndarray:
+        """``(N, D)`` the flat observations of the current step (a fresh copy)."""
+        assert self._frames is not None
+        return self._frames.copy()
+
+    def observation_batch(self, rows: np.ndarray, agents: tuple[str, ...]) -> ObservationBatch:
+        """The structured observations of robots ``rows`` (named ``agents``), as fresh arrays.
+
+        Each row holds only what that robot senses or knows of itself: odometry, goal, sonar,
+        the perceived neighbours, the known walls within ``perception.wall_range_m`` and the
+        flat RL vector of the same step.
+        """
+        assert self._frames is not None
+        index: np.ndarray | slice = rows
+        if len(rows) == self.num_robots:
+            index = slice(None)  # every robot in order: plain copies instead of gathers
+        limits = self.world.limits
+        walls = self.spec.walls
+        positions = self.poses[index, :2].copy()
+        if len(walls):
+            near = point_segment_distance(positions, walls) <= self.config.perception.wall_range_m
+        else:
+            near = np.zeros((len(agents), 0), dtype=bool)
+        schedule = self.schedule
+        return ObservationBatch(
+            agents=agents,
+            time_s=self.time_s,
+            positions_world=positions,
+            headings_rad=self.poses[index, 2].copy(),
+            velocities_world=self.velocities[index].copy(),
+            turn_rates_radps=self.turn_rates[index].copy(),
+            goals_world=schedule.goals[index].copy(),
+            at_goal=schedule.parked[index]
+            | (self._distances[index] <= self.config.goal_tolerance_m),
+            sonar_ranges_m=self.sonar_m[index].copy(),
+            neighbors=self.neighbors.table[index].copy(),
+            neighbor_counts=self.neighbors.counts[index].copy(),
+            walls=walls,
+            walls_near=near,
+            radii_m=self.radii[index].copy(),
+            footprints_body_m=np.tile(self.footprint_body, (len(agents), 1)),
+            max_speeds_mps=limits.max_speed_mps[index].copy(),
+            max_turn_rates_radps=limits.max_turn_rate_radps[index].copy(),
+            max_accels_mps2=limits.max_accel_mps2[index].copy(),
+            max_turn_accels_radps2=limits.max_turn_accel_radps2[index].copy(),
+            drive=self.config.robot.drive,
+            dt_s=self.config.sim.dt_s,
+            flat=self._frames[index].copy(),
+        )
+
+    def frame(self) -> Frame:
+        """A read-only snapshot of the current step for drawing and inspection."""
+        return Frame(
+            time_s=self.time_s,
+            poses=self.poses.copy(),
+            velocities=self.velocities.copy(),
+            goals=self.schedule.goals.copy(),
+            active=self.active.copy(),
+            parked=self.schedule.parked.copy(),
+            sonar_m=self.sonar_m.copy(),
+            sonar_range_max_m=self.config.sonar.range_max_m,
+            walls=self.spec.walls,
+            bounds=self.spec.bounds,
+            corners_body=self.corners_body,
+        )
+
+    # ------------------------------------------------------------------ metrics
+    @property
+    def setup(self) -> EpisodeSetup:
+        """The static facts of the current episode that the metrics use."""
+        return self.metrics.setup
+
+    def summary(self) -> dict[str, Any]:
+        """The episode's metrics so far (the same numbers for every policy)."""
+        return dict(self.metrics.summary())

@@ -1,0 +1,72 @@
+"""Reward terms by name: each a kernel over the step's arrays, weighted by the same name.
+
+:data:`REWARD_KERNELS` maps a term's name (a field of :class:`~corca_env.config.RewardConfig`)
+to the function that computes it unweighted for every robot; a term whose weight is 0 is not
+computed. A new term is one entry here and one weight field of the config.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+
+from corca_env.config import RewardConfig
+from corca_env.sim.step_math import clearance_deficit, passing_side
+
+
+class RewardInputs(NamedTuple):
+    """What the reward terms of one step are computed from (all ``(N,)`` unless stated).
+
+    Attributes:
+        progress_m: Progress towards the goal this step.
+        arrived: Arrivals this step.
+        contacts: Contacts begun this step.
+        halted: The monitor's halt flags.
+        touching: In contact with another robot after the step.
+        in_play: Robots in play and not parked.
+        poses: ``(N, 3)`` poses after the step.
+        sonar_m: ``(N, 16)`` sonar ranges after the step.
+    """
+
+    progress_m: np.ndarray
+    arrived: np.ndarray
+    contacts: np.ndarray
+    halted: np.ndarray
+    touching: np.ndarray
+    in_play: np.ndarray
+    poses: np.ndarray
+    sonar_m: np.ndarray
+
+
+RewardKernel = Callable[[RewardInputs, RewardConfig], np.ndarray]
+
+REWARD_KERNELS: dict[str, RewardKernel] = {
+    "progress": lambda x, c: x.progress_m,
+    "arrival": lambda x, c: x.arrived,
+    "collision": lambda x, c: x.contacts,
+    "time": lambda x, c: np.ones(len(x.progress_m)),
+    "halt": lambda x, c: x.halted,
+    "passing": lambda x, c: passing_side(x.poses, x.in_play, c.passing_range_m, c.passing_lane_m),
+    "clearance": lambda x, c: clearance_deficit(x.sonar_m, x.in_play, c.clearance_m),
+    "touching": lambda x, c: x.touching,
+}
+"""Term name -> unweighted per-robot values; the order is the order of ``reward_terms``."""
+
+REWARD_TERMS = tuple(REWARD_KERNELS)
+"""The reward terms' names, in order."""
+
+
+def reward_weights(config: RewardConfig) -> np.ndarray:
+    """The weight of every term, in :data:`REWARD_TERMS` order."""
+    return np.array([float(getattr(config, term)) for term in REWARD_TERMS])
+
+
+def unweighted_terms(inputs: RewardInputs, config: RewardConfig, weights: np.ndarray) -> np.ndarray:
+    """``(K, N)`` unweighted terms; rows of terms weighted 0 stay zero (and are not computed)."""
+    out = np.zeros((len(REWARD_TERMS), len(inputs.progress_m)))
+    for k, kernel in enumerate(REWARD_KERNELS.values()):
+        if weights[k] != 0.0:
+            out[k] = kernel(inputs, config)
+    return out
