@@ -208,7 +208,7 @@ class CorcaParallelEnv(ParallelEnv):
 
     def _advance(self, commands: np.ndarray) -> StepArrays:
         step = self.core.advance(commands)
-        if len(self.agents) != int(step.acted.sum()) or not self.core.live.all():
+        if self.core.live_changed:
             self.agents = [self.possible_agents[i] for i in np.flatnonzero(self.core.live)]
             self._live = set(self.agents)
         if self.render_mode == "human":

@@ -28,7 +28,7 @@ from corca_env.sensors.neighbors import PerceivedNeighbors
 from corca_env.sensors.suite import sensor_suite
 from corca_env.sim.encoding import encode_frames
 from corca_env.sim.frame import Frame
-from corca_env.sim.rewards import RewardInputs, reward_weights, unweighted_terms
+from corca_env.sim.rewards import RewardInputs, RewardTable
 from corca_env.sim.step_math import FINISH_CODES, goal_progress, step_outcome
 
 
@@ -81,9 +81,10 @@ class Episode:
         self.footprint_body = np.array([c[:, 0].min(), c[:, 0].max(), c[:, 1].min(), c[:, 1].max()])
         self.sensors = sensor_suite(config)
         self._finish_code = FINISH_CODES[config.finish_mode]
-        self._weights = reward_weights(config.reward)
+        self._rewards = RewardTable(config.reward)
         self._master_rng: np.random.Generator | None = None
         self.live = np.zeros(self.num_robots, dtype=bool)
+        self.live_changed = False
         self.step_count = 0
         self.last_record: StepRecord | None = None
         build_scenario(config.scenario, config.robot.radius_m, np.random.default_rng(0))
@@ -114,6 +115,7 @@ class Episode:
         )
         self.active = np.ones(n, dtype=bool)
         self.live = np.ones(n, dtype=bool)
+        self.live_changed = False
         self.step_count = 0
         self.last_record = None
         self._snapshot()
@@ -129,7 +131,26 @@ class Episode:
             ),
         )
         self._frames: np.ndarray | None = None
+        self._static = self._static_rows()
         self._sense()
+
+    def _static_rows(self) -> dict[str, np.ndarray]:
+        """Per-robot facts fixed for the episode, as read-only arrays every batch may share."""
+        limits = self.world.limits
+        static = {
+            "radii_m": self.radii,
+            "footprints_body_m": np.tile(self.footprint_body, (self.num_robots, 1)),
+            "max_speeds_mps": limits.max_speed_mps,
+            "max_turn_rates_radps": limits.max_turn_rate_radps,
+            "max_accels_mps2": limits.max_accel_mps2,
+            "max_turn_accels_radps2": limits.max_turn_accel_radps2,
+        }
+        out = {}
+        for name, values in static.items():
+            frozen = np.array(values, dtype=np.float64)
+            frozen.flags.writeable = False
+            out[name] = frozen
+        return out
 
     def advance(self, commands: np.ndarray) -> StepArrays:
         """One control step from ``(N, 2)`` normalized commands (rows of robots not live ignored).
@@ -138,6 +159,7 @@ class Episode:
         robots that end this step are no longer :attr:`live` afterwards.
         """
         acted = self.live.copy()
+        self.live_changed = False
         schedule = self.schedule
         commands[schedule.parked | ~self.active] = 0.0
         events = self.world.step(commands)
@@ -182,7 +204,7 @@ class Episode:
             progress, arrived, contacts, flags.halted, touching, in_play, self.poses, self.sonar_m
         )
         terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
-            unweighted_terms(inputs, self.config.reward, self._weights), self._weights, arrived,
+            self._rewards.unweighted(inputs), self._rewards.weights, arrived,
             contacts, flags.halted, flags.in_deadlock, acted, at_goal, self._finish_code,
             out_of_time,
         )  # fmt: skip
@@ -190,6 +212,7 @@ class Episode:
             going_on = acted & ~(terminated | truncated)
             gone = self.live & ~going_on
             self.live &= going_on
+            self.live_changed = bool(gone.any())
             if self.config.finish_mode == "remove":
                 for robot in np.flatnonzero(gone):
                     self.active[robot] = False
@@ -261,17 +284,20 @@ class Episode:
         return self._frames.copy()
 
     def observation_batch(self, rows: np.ndarray, agents: tuple[str, ...]) -> ObservationBatch:
-        """The structured observations of robots ``rows`` (named ``agents``), as fresh arrays.
+        """The structured observations of robots ``rows`` (named ``agents``).
 
         Each row holds only what that robot senses or knows of itself: odometry, goal, sonar,
         the perceived neighbours, the known walls within ``perception.wall_range_m`` and the
-        flat RL vector of the same step.
+        flat RL vector of the same step. Per-step arrays are fresh copies; the robots' fixed
+        facts (radii, footprints, limits) are read-only arrays shared for the episode.
         """
         assert self._frames is not None
         index: np.ndarray | slice = rows
+        static = self._static
         if len(rows) == self.num_robots:
             index = slice(None)  # every robot in order: plain copies instead of gathers
-        limits = self.world.limits
+        else:
+            static = {name: values[rows] for name, values in static.items()}
         walls = self.spec.walls
         positions = self.poses[index, :2].copy()
         if len(walls):
@@ -294,15 +320,10 @@ class Episode:
             neighbor_counts=self.neighbors.counts[index].copy(),
             walls=walls,
             walls_near=near,
-            radii_m=self.radii[index].copy(),
-            footprints_body_m=np.tile(self.footprint_body, (len(agents), 1)),
-            max_speeds_mps=limits.max_speed_mps[index].copy(),
-            max_turn_rates_radps=limits.max_turn_rate_radps[index].copy(),
-            max_accels_mps2=limits.max_accel_mps2[index].copy(),
-            max_turn_accels_radps2=limits.max_turn_accel_radps2[index].copy(),
             drive=self.config.robot.drive,
             dt_s=self.config.sim.dt_s,
             flat=self._frames[index].copy(),
+            **static,
         )
 
     def frame(self) -> Frame:

@@ -42,15 +42,48 @@ class RewardInputs(NamedTuple):
 
 RewardKernel = Callable[[RewardInputs, RewardConfig], np.ndarray]
 
+
+def _progress(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return x.progress_m
+
+
+def _arrival(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return x.arrived
+
+
+def _collision(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return x.contacts
+
+
+def _time(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return np.ones(len(x.progress_m))
+
+
+def _halt(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return x.halted
+
+
+def _passing(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return passing_side(x.poses, x.in_play, c.passing_range_m, c.passing_lane_m)
+
+
+def _clearance(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return clearance_deficit(x.sonar_m, x.in_play, c.clearance_m)
+
+
+def _touching(x: RewardInputs, c: RewardConfig) -> np.ndarray:
+    return x.touching
+
+
 REWARD_KERNELS: dict[str, RewardKernel] = {
-    "progress": lambda x, c: x.progress_m,
-    "arrival": lambda x, c: x.arrived,
-    "collision": lambda x, c: x.contacts,
-    "time": lambda x, c: np.ones(len(x.progress_m)),
-    "halt": lambda x, c: x.halted,
-    "passing": lambda x, c: passing_side(x.poses, x.in_play, c.passing_range_m, c.passing_lane_m),
-    "clearance": lambda x, c: clearance_deficit(x.sonar_m, x.in_play, c.clearance_m),
-    "touching": lambda x, c: x.touching,
+    "progress": _progress,
+    "arrival": _arrival,
+    "collision": _collision,
+    "time": _time,
+    "halt": _halt,
+    "passing": _passing,
+    "clearance": _clearance,
+    "touching": _touching,
 }
 """Term name -> unweighted per-robot values; the order is the order of ``reward_terms``."""
 
@@ -58,15 +91,23 @@ REWARD_TERMS = tuple(REWARD_KERNELS)
 """The reward terms' names, in order."""
 
 
-def reward_weights(config: RewardConfig) -> np.ndarray:
-    """The weight of every term, in :data:`REWARD_TERMS` order."""
-    return np.array([float(getattr(config, term)) for term in REWARD_TERMS])
+class RewardTable:
+    """The configured weights and the kernels of the terms that are on (weight not 0).
 
+    Args:
+        config: The reward weights and term parameters.
+    """
 
-def unweighted_terms(inputs: RewardInputs, config: RewardConfig, weights: np.ndarray) -> np.ndarray:
-    """``(K, N)`` unweighted terms; rows of terms weighted 0 stay zero (and are not computed)."""
-    out = np.zeros((len(REWARD_TERMS), len(inputs.progress_m)))
-    for k, kernel in enumerate(REWARD_KERNELS.values()):
-        if weights[k] != 0.0:
-            out[k] = kernel(inputs, config)
-    return out
+    def __init__(self, config: RewardConfig) -> None:
+        self.config = config
+        self.weights = np.array([float(getattr(config, term)) for term in REWARD_TERMS])
+        self._on = [
+            (k, kernel) for k, kernel in enumerate(REWARD_KERNELS.values()) if self.weights[k]
+        ]
+
+    def unweighted(self, inputs: RewardInputs) -> np.ndarray:
+        """``(K, N)`` unweighted terms; rows of terms weighted 0 stay zero (never computed)."""
+        out = np.zeros((len(REWARD_TERMS), len(inputs.progress_m)))
+        for k, kernel in self._on:
+            out[k] = kernel(inputs, self.config)
+        return out

@@ -1,0 +1,105 @@
+"""Per-step cost of the env loops, this checkout against another one, back to back.
+
+Exports ``--against`` (a git revision, default ``HEAD~1``) to a temporary folder and times, in
+fresh subprocesses of this interpreter alternating old and new, three loops over 8-robot
+``roaming`` episodes: the README quick start (PettingZoo dicts, ORCA team), the array path
+(``observation_batch`` + ORCA team + ``step_array``) and ``step_array`` alone with zero actions.
+Prints microseconds per step (best of ``--repeats``) and new / old ratios.
+
+    python benchmarks/step_speed.py --against eb43b9f
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tarfile
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PROBE = r"""
+import json, sys, time
+import numpy as np
+import corca_env
+from corca_env.policies.team import make_team
+
+steps = int(sys.argv[1])
+env = corca_env.parallel_env("roaming", max_cycles=steps)
+team = make_team("orca")
+
+def dicts():
+    env.reset(seed=0)
+    team.reset({a: 0 for a in env.agents})
+    while env.agents:
+        batch = env.observation_batch()
+        env.step(dict(zip(batch.agents, team.act_batch(batch))))
+
+def arrays():
+    env.reset(seed=0)
+    team.reset({a: 0 for a in env.agents})
+    while env.agents:
+        env.step_array(team.act_batch(env.observation_batch()))
+
+def bare():
+    env.reset(seed=0)
+    zeros = np.zeros((env.num_robots, 2))
+    while env.agents:
+        env.step_array(zeros)
+
+out = {}
+for name, loop in (("quick start (dicts + ORCA)", dicts), ("arrays + ORCA", arrays),
+                   ("step_array alone", bare)):
+    loop()  # warm-up: compiled kernels loaded
+    start = time.perf_counter()
+    loop()
+    out[name] = (time.perf_counter() - start) / steps * 1e6
+print(json.dumps(out))
+"""
+
+
+def export(revision: str, folder: Path) -> None:
+    archive = folder / "tree.tar"
+    subprocess.run(
+        ["git", "-C", str(ROOT), "archive", "-o", str(archive), revision], check=True
+    )
+    with tarfile.open(archive) as tar:
+        tar.extractall(folder / "tree", filter="data")
+
+
+def probe(tree: Path, steps: int) -> dict[str, float]:
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    result = subprocess.run(
+        [sys.executable, "-c", PROBE, str(steps)], env=env, cwd=tree, check=True,
+        capture_output=True, text=True,
+    )  # fmt: skip
+    return dict(json.loads(result.stdout.strip().splitlines()[-1]))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--against", default="HEAD~1", help="git revision to compare with")
+    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        export(args.against, Path(tmp))
+        old_tree = Path(tmp) / "tree"
+        old: dict[str, float] = {}
+        new: dict[str, float] = {}
+        for _ in range(args.repeats):
+            for tree, best in ((old_tree, old), (ROOT, new)):
+                for name, us in probe(tree, args.steps).items():
+                    best[name] = min(us, best.get(name, float("inf")))
+    print(f"8-robot roaming, {args.steps} steps, best of {args.repeats}; old = {args.against}")
+    print(f"{'loop':30s} {'old us':>9s} {'new us':>9s} {'new/old':>8s}")
+    for name in new:
+        print(f"{name:30s} {old[name]:9.1f} {new[name]:9.1f} {new[name] / old[name]:8.2f}")
+
+
+if __name__ == "__main__":
+    main()
