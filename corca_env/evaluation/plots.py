@@ -38,26 +38,54 @@ def speed_histogram_png(summary: Mapping[str, Mapping[str, Any]], bin_mps: float
     return _png(fig)
 
 
-def halt_counts_png(summary: Mapping[str, Mapping[str, Any]]) -> bytes:
-    """Halt, deadlock and collision totals per policy, side by side."""
+HALT_KEYS = (
+    "halts_single",
+    "halts_multiple_separate",
+    "halts_multiple_overlapping",
+    "deadlocks",
+    "collisions",
+)
+"""The counts of the halts figure, in its order."""
+
+
+def _count(value: Any) -> float:
+    """A count for plotting: undefined (``None`` or NaN) counts as 0."""
+    return 0.0 if value is None or value != value else float(value)
+
+
+def halt_counts_figure(summary: Mapping[str, Mapping[str, Any]]) -> Any:
+    """Halt, deadlock and collision totals per policy, or a "no halts" panel when all are 0."""
     plt = _pyplot()
-    keys = (
-        "halts_single",
-        "halts_multiple_separate",
-        "halts_multiple_overlapping",
-        "deadlocks",
-        "collisions",
-    )
     labels = ("single", "several apart", "several at one place", "deadlocks", "collisions")
     fig, ax = plt.subplots(figsize=(7, 3.5))
+    counts = {
+        policy: [_count(agg.get(key)) for key in HALT_KEYS] for policy, agg in summary.items()
+    }
+    if not any(any(values) for values in counts.values()):
+        ax.text(
+            0.5,
+            0.5,
+            f"no halts, deadlocks or collisions\n({', '.join(summary)}, all episodes)",
+            ha="center",
+            va="center",
+            fontsize=13,
+            transform=ax.transAxes,
+        )
+        ax.set_axis_off()
+        ax.set_title("Halts and deadlocks")
+        return fig
     width = 0.8 / max(len(summary), 1)
-    for k, (policy, agg) in enumerate(summary.items()):
-        values = [agg[key] for key in keys]
-        ax.bar(np.arange(len(keys)) + k * width, values, width, label=policy)
-    ax.set_xticks(np.arange(len(keys)) + width * (len(summary) - 1) / 2, labels, rotation=15)
+    for k, (policy, values) in enumerate(counts.items()):
+        ax.bar(np.arange(len(HALT_KEYS)) + k * width, values, width, label=policy)
+    ax.set_xticks(np.arange(len(HALT_KEYS)) + width * (len(summary) - 1) / 2, labels, rotation=15)
     ax.set(ylabel="count (all episodes)", title="Halts and deadlocks", yscale="symlog")
     ax.legend()
-    return _png(fig)
+    return fig
+
+
+def halt_counts_png(summary: Mapping[str, Mapping[str, Any]]) -> bytes:
+    """The halts figure (:func:`halt_counts_figure`) as PNG bytes."""
+    return _png(halt_counts_figure(summary))
 
 
 def trajectories_png(

@@ -3,14 +3,19 @@
 Output folder layout: ``config.yaml`` (the resolved experiment), ``episodes/<policy>/<k>.json``
 (one per finished episode; a resumed run skips these), ``episodes.jsonl``, ``summary.json``,
 ``summary.csv``, ``table.md``, ``speed_histogram.png``, ``halts.png``, ``trajectories.png`` and
-``episode.mp4``. Every file is written atomically.
+``episode.mp4``. Every file is written atomically. While a run is going, ``.corca-eval.lock``
+holds its process id, so that a second run into the same folder refuses instead of redoing it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import multiprocessing
+import os
+import signal
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -24,13 +29,87 @@ from corca_env.config import ConfigError, EnvConfig, to_dict
 from corca_env.envs.factory import resolve_config
 from corca_env.evaluation import plots
 from corca_env.evaluation.experiment import Experiment
-from corca_env.evaluation.report import aggregate, summary_csv, table_markdown
+from corca_env.evaluation.report import (
+    NOT_COMPARABLE,
+    aggregate,
+    paper_comparable,
+    summary_csv,
+    symmetric_notice,
+    table_markdown,
+)
 from corca_env.evaluation.rollout import EpisodeTask, run_episode
 from corca_env.evaluation.video import render_episode
 from corca_env.policies.team import make_team
 from corca_env.scenarios import build_scenario
 
 TRAJECTORY_STRIDE = 5
+
+LOCK_NAME = ".corca-eval.lock"
+"""The run lock of an output folder: it holds the process id of the run writing there."""
+
+
+def _notice(message: str) -> None:
+    print(f"corca: {message}", file=sys.stderr, flush=True)
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # it exists, owned by someone else
+    return True
+
+
+@contextlib.contextmanager
+def run_lock(out: Path) -> Iterator[Path]:
+    """Hold ``out``'s run lock for the ``with`` block; a lock left by a dead process is taken.
+
+    Raises:
+        ConfigError: If a live process holds the lock (naming the lock file and its PID).
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    lock = out / LOCK_NAME
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            text = lock.read_text(encoding="utf-8").strip() if lock.exists() else ""
+            pid = int(text) if text.isdigit() else 0
+            if _pid_alive(pid):
+                raise ConfigError(
+                    f"{out} is in use by another corca eval (PID {pid}, lock file {lock}): wait "
+                    "for it to finish or use another --out"
+                ) from None
+            with contextlib.suppress(FileNotFoundError):
+                lock.unlink()  # stale: its process is gone
+            continue
+        with os.fdopen(fd, "w", encoding="utf-8") as stream:
+            stream.write(f"{os.getpid()}\n")
+        break
+    else:
+        raise ConfigError(f"could not take the run lock {lock}: delete it if no eval is running")
+    try:
+        yield lock
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            lock.unlink()
+
+
+def load_episode(path: Path) -> dict[str, Any]:
+    """Read one finished episode's file, naming the file and the fix when it is corrupt."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError) as err:
+        raise ConfigError(
+            f"corrupt episode file {path} ({err}); delete it to re-run that episode"
+        ) from None
+    if not isinstance(data, dict) or "policy" not in data or "episode" not in data:
+        raise ConfigError(f"corrupt episode file {path}; delete it to re-run that episode")
+    return data
 
 
 def _json_safe(value: Any) -> Any:
@@ -102,13 +181,21 @@ def _run(tasks: list[EpisodeTask], out: Path, workers: int) -> None:
         return
     bar = tqdm(total=len(tasks), desc="episodes", unit="ep", dynamic_ncols=True)
     results: Iterator[dict[str, Any]]
-    if workers <= 1:
-        results = map(run_episode, tasks)
-        _drain(results, tasks, out, bar)
-    else:
-        with multiprocessing.get_context("spawn").Pool(workers) as pool:
-            _drain(pool.imap_unordered(run_episode, tasks), tasks, out, bar)
-    bar.close()
+    try:
+        if workers <= 1:
+            results = map(run_episode, tasks)
+            _drain(results, tasks, out, bar)
+        else:
+            context = multiprocessing.get_context("spawn")
+            with context.Pool(workers, initializer=_ignore_sigint) as pool:
+                _drain(pool.imap_unordered(run_episode, tasks), tasks, out, bar)
+    finally:
+        bar.close()
+
+
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the parent, which stops them and keeps the finished episodes."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _drain(
@@ -142,10 +229,35 @@ def evaluate(
         make_team(spec.name, **spec.params)  # a bad name or parameter fails before any worker
     env_config = resolve_config(experiment.scenario, experiment.scenario_params, **experiment.env)
     resolved = {"experiment": to_dict(experiment), "env": to_dict(env_config)}
-    _check_resume(out, _json_safe(resolved))
-    tasks = _tasks(experiment, out, logs)
-    _run([t for t in tasks if not _episode_path(out, t).exists()], out, workers)
-    episodes = [json.loads(_episode_path(out, t).read_text(encoding="utf-8")) for t in tasks]
+    with run_lock(out):
+        _check_resume(out, _json_safe(resolved))
+        tasks = _tasks(experiment, out, logs)
+        done = [t for t in tasks if _episode_path(out, t).exists()]
+        for task in done:  # a corrupt file fails now, not after the missing episodes have run
+            load_episode(_episode_path(out, task))
+        _run([t for t in tasks if t not in done], out, workers)
+        return _report(experiment, out, env_config, tasks, video, plots_on)
+
+
+def is_paper_protocol(experiment: Experiment) -> bool:
+    """Whether ``experiment`` is the paper's Table 1 set-up: roaming, nothing overridden.
+
+    Only then do reports show the paper's values beside ours (not comparable when shorter).
+    """
+    return (
+        experiment.scenario == "roaming" and not experiment.env and not experiment.scenario_params
+    )
+
+
+def _report(
+    experiment: Experiment,
+    out: Path,
+    env_config: EnvConfig,
+    tasks: list[EpisodeTask],
+    video: bool,
+    plots_on: bool,
+) -> dict[str, dict[str, Any]]:
+    episodes = [load_episode(_episode_path(out, t)) for t in tasks]
     summary: dict[str, dict[str, Any]] = {}
     for spec in experiment.policies:
         mine = [e for e in episodes if e["policy"] == spec.title]
@@ -154,14 +266,23 @@ def evaluate(
     atomic_write(out / "episodes.jsonl", "\n".join(lines) + "\n")
     atomic_write(out / "summary.json", json.dumps(_json_safe(summary), indent=2))
     atomic_write(out / "summary.csv", summary_csv(summary))
-    atomic_write(
-        out / "table.md", table_markdown(summary, f"{experiment.name}: {experiment.scenario}")
-    )
+    title = f"{experiment.name}: {experiment.scenario}"
+    paper = is_paper_protocol(experiment)
+    atomic_write(out / "table.md", table_markdown(summary, title, paper=paper))
+    if symmetric_notice(summary):
+        _notice(symmetric_notice(summary))
+    if paper and not all(paper_comparable(agg) for agg in summary.values()):
+        _notice(f"{NOT_COMPARABLE} (table.md says so too)")
     if plots_on:
+        _notice(f"writing the plots to {out} (speed histogram, halts, trajectories)")
         _write_plots(out, experiment, env_config, summary, episodes)
     if video and experiment.video_s > 0:
         first = experiment.policies[0]
         duration = min(experiment.video_s, experiment.duration_s or experiment.video_s)
+        _notice(
+            f"rendering the example video {out / 'episode.mp4'} ({duration:g} s of "
+            f"{first.title}, episode 0)"
+        )
         render_episode(
             out / "episode.mp4",
             experiment.scenario,

@@ -48,7 +48,8 @@ def test_quick_paper_protocol_writes_every_report_file(tmp_path: Path) -> None:
     table = (out / "table.md").read_text()
     assert "| Several robots halt at one location (deadlock or collision) |" in table
     assert "| 252 |" in table and "| 0 |" in table  # the paper's values stand beside ours
-    assert "C-ORCA (paper)" in table
+    assert "C-ORCA (paper, not comparable)" in table  # --quick is not the paper's 120 x 3600 s
+    assert "not comparable" in result.stderr
 
 
 def test_bad_input_exits_with_a_clear_error(tmp_path: Path) -> None:
@@ -57,6 +58,8 @@ def test_bad_input_exits_with_a_clear_error(tmp_path: Path) -> None:
         "-m",
         "corca_env.cli",
         "eval",
+        "--scenario",
+        "crossing",
         "--policy",
         "orka",
         "--out",
@@ -65,6 +68,7 @@ def test_bad_input_exits_with_a_clear_error(tmp_path: Path) -> None:
     result = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
     assert result.returncode == 2
     assert "unknown policy 'orka'; did you mean 'orca'?" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
 
 
 def test_render_writes_a_video(tmp_path: Path) -> None:
