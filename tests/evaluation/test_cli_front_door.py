@@ -3,8 +3,10 @@
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -209,3 +211,22 @@ def test_the_compile_notice_is_printed_when_nothing_is_cached(
     monkeypatch.setattr(cli, "kernels_cached", lambda: True)
     cli._compile_notice()
     assert capsys.readouterr().err == ""
+
+
+def test_sigint_with_workers_exits_130_with_one_line(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    command = [
+        sys.executable, "-m", "corca_env.cli", "eval", "--scenario", "antipodal_jittered",
+        "--policy", "goal_seek", "--episodes", "40", "--duration-s", "20", "--workers", "2",
+        "--no-video", "--no-plots", "--out", str(out),
+    ]  # fmt: skip
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while not list(out.glob("episodes/*/*.json")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err  # the workers leave Ctrl-C to the parent
+    assert "finished episodes" in err and "resumes" in err
+    assert list(out.glob("episodes/*/*.json")) and not (out / runner.LOCK_NAME).exists()
