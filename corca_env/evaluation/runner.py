@@ -164,7 +164,14 @@ def _check_resume(out: Path, resolved: dict[str, Any]) -> None:
     """
     saved = out / "config.yaml"
     if saved.exists():
-        previous = yaml.safe_load(saved.read_text(encoding="utf-8"))
+        try:
+            previous = yaml.safe_load(saved.read_text(encoding="utf-8"))
+            _ = previous["experiment"]["policies"]  # the keys that resuming compares
+        except (yaml.YAMLError, UnicodeDecodeError, TypeError, KeyError):
+            raise ConfigError(
+                f"corrupt {saved}: it cannot tell which experiment the folder holds; use a new "
+                "--out folder"
+            ) from None
         before = {p["label"] or p["name"]: p for p in previous["experiment"]["policies"]}
         now = {p["label"] or p["name"]: p for p in resolved["experiment"]["policies"]}
         clash = [t for t in before.keys() & now.keys() if before[t] != now[t]]

@@ -230,3 +230,15 @@ def test_sigint_with_workers_exits_130_with_one_line(tmp_path: Path) -> None:
     assert "Traceback" not in err  # the workers leave Ctrl-C to the parent
     assert "finished episodes" in err and "resumes" in err
     assert list(out.glob("episodes/*/*.json")) and not (out / runner.LOCK_NAME).exists()
+
+
+def test_a_corrupt_config_file_is_a_one_line_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "run"
+    assert cli.main(_eval(out)) == 0
+    (out / "config.yaml").write_text("experiment: [unclosed\n")
+    capsys.readouterr()
+    assert cli.main(_eval(out)) == 2
+    err = _error_line(capsys)
+    assert str(out / "config.yaml") in err and "new --out folder" in err
