@@ -42,6 +42,7 @@ EXTRA_ROWS: tuple[tuple[str, str, str], ...] = (
     ("Goals reached per hour", "goals_per_hour", "mean"),
     ("Time in deadlock (robot-s)", "deadlock_time_s", "sum"),
     ("Stalls (no progress for t_deadlock_s, halted or not)", "stalls", "sum"),
+    ("Group stalls (two or more stalled robots at one location)", "group_stalls", "sum"),
     ("Minimum separation (m)", "min_separation_m", "min"),
 )
 """Further rows reported beyond the paper's."""
@@ -51,7 +52,8 @@ SUMMARY_KEYS = (
     "halts_multiple_separate", "halts_multiple_overlapping", "deadlocks", "collisions",
     "success_rate", "time_to_goal_s", "goals_reached", "goals_per_hour", "path_length_ratio",
     "robot_contacts", "wall_contacts", "contacts_per_hour", "min_separation_m",
-    "halt_time_s", "deadlock_time_s", "stuck_time_s", "stalls", "stall_time_s",
+    "halt_time_s", "deadlock_time_s", "stuck_time_s", "stalls", "stall_time_s", "group_stalls",
+    "group_stall_time_s",
 )  # fmt: skip
 """Scalar per-episode keys that every aggregate reports."""
 

@@ -29,6 +29,8 @@ step, each worth ``dt_s``):
   from the monitor's tallies; ``stuck_time_per_robot_s`` lists the stuck time of each robot.
 * ``stalls``, ``stall_time_s``: the monitor's stalls (a robot ``t_deadlock_s`` without
   ``progress_eps_m`` of progress, halted or not) and robot-seconds flagged ``stalled``.
+* ``group_stalls``, ``group_stall_time_s``: formations of groups of two or more stalled robots
+  with overlapping zones (:mod:`corca_env.metrics.group_stall`) and robot-seconds in one.
 * ``speed_histogram``: counts of active samples per ``speed_bin_mps`` bin from 0 to the fleet's
   top speed; the last bin also holds speeds above it.
 
@@ -47,6 +49,7 @@ from numba import njit
 
 from corca_env.config import MonitorConfig
 from corca_env.data_types import EpisodeSetup, StepRecord
+from corca_env.metrics.group_stall import GroupStallMonitor
 from corca_env.metrics.monitor import DeadlockMonitor, MonitorFlags
 
 SummaryValue = float | int | list[float] | list[int]
@@ -196,7 +199,12 @@ class EpisodeMetrics:
         self.config = config
         self.setup = setup
         self.monitor = DeadlockMonitor(config, setup)
+        zones = np.asarray(setup.radii_m, float) + np.asarray(setup.max_speeds_mps, float) * (
+            config.pcs_horizon_s
+        )
+        self.group_stall = GroupStallMonitor(zones)
         n = len(setup.radii_m)
+        self.in_group_stall = np.zeros(n, dtype=bool)
         top = float(np.max(setup.max_speeds_mps)) if n else 0.0
         self._histogram = np.zeros(max(1, math.ceil(top / config.speed_bin_mps - 1e-9)), np.int64)
         self._steps = 0
@@ -234,6 +242,7 @@ class EpisodeMetrics:
             self._prev_goals[:] = record.goals_world
         self._steps += 1
         flags = self.monitor.update(record)
+        self.in_group_stall = self.group_stall.update(record.positions_world, flags.stalled)
         if _fold(
             self.monitor.speeds,
             record.positions_world,
@@ -301,6 +310,8 @@ class EpisodeMetrics:
             "stuck_time_s": int(mon.stuck_steps.sum()) * dt,
             "stalls": mon.stalls,
             "stall_time_s": mon.stall_steps * dt,
+            "group_stalls": self.group_stall.group_stalls,
+            "group_stall_time_s": self.group_stall.group_stall_steps * dt,
             "stuck_time_per_robot_s": [int(k) * dt for k in mon.stuck_steps],
             "speed_histogram": [int(k) for k in self._histogram],
         }

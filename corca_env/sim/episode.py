@@ -45,6 +45,8 @@ class StepArrays(NamedTuple):
         truncated: ``(N,)`` bool (never together with ``terminated``).
         halted: ``(N,)`` bool, the monitor's halt flag.
         in_deadlock: ``(N,)`` bool.
+        in_group_stall: ``(N,)`` bool, in a group of stalled robots
+            (:mod:`~corca_env.metrics.group_stall`).
         collided: A contact began this step, ``(N,)`` bool.
         at_goal: Parked at the final goal, ``(N,)`` bool.
         goals_reached: Goals reached so far, ``(N,)``.
@@ -59,6 +61,7 @@ class StepArrays(NamedTuple):
     truncated: np.ndarray
     halted: np.ndarray
     in_deadlock: np.ndarray
+    in_group_stall: np.ndarray
     collided: np.ndarray
     at_goal: np.ndarray
     goals_reached: np.ndarray
@@ -227,6 +230,7 @@ class Episode:
             truncated=truncated,
             halted=halted,
             in_deadlock=in_deadlock,
+            in_group_stall=self.metrics.in_group_stall & acted,
             collided=collided,
             at_goal=at_goal,
             goals_reached=schedule.goals_reached.copy(),

@@ -36,7 +36,7 @@ def _episode(**values: float) -> dict:
         "goals_reached": 8, "goals_per_hour": 480.0, "path_length_ratio": 1.1,
         "robot_contacts": 0, "wall_contacts": 0, "contacts_per_hour": 0.0,
         "min_separation_m": 1.0, "halt_time_s": 0.0, "deadlock_time_s": 0.0, "stuck_time_s": 0.0,
-        "stalls": 0, "stall_time_s": 0.0,
+        "stalls": 0, "stall_time_s": 0.0, "group_stalls": 0, "group_stall_time_s": 0.0,
     }  # fmt: skip
     return base | values
 
