@@ -3,6 +3,12 @@
 Index-based and framework-free: robot ``i`` is row ``i`` of every array. A fresh ``pymunk.Space``
 is built per episode; state is read and written for all robots at once through
 :class:`~corca_env.physics.body_io.BodyIO`.
+
+A world pickles (and deep-copies) as its construction arguments plus the commands it has been
+given, and unpickles by building itself again and replaying them. pymunk can pickle a space, but
+a copy taken while robots touch does not step like the original (3 of 24 env runs drifted apart;
+every copy taken in contact drifts from its first step): Chipmunk's contact bookkeeping is not
+all restored. A replay is the same computation as the original's, so it matches bit for bit.
 """
 
 from __future__ import annotations
@@ -44,6 +50,12 @@ class World:
         robot: RobotConfig,
         sim: SimConfig,
     ) -> None:
+        self._init_args = (
+            np.array(walls, dtype=float), np.array(starts, dtype=float),
+            np.array(max_speeds_mps, dtype=float), robot, sim,
+        )  # fmt: skip
+        self._history: list[np.ndarray | int] = []
+        """Every :meth:`step`'s actions (arrays) and :meth:`disable`'s robot (ints), in order."""
         self.robot = robot
         self.sim = sim
         self.num_robots = len(starts)
@@ -70,13 +82,16 @@ class World:
         self._states = self._io.states[: self.num_robots]
 
     def __getstate__(self) -> dict[str, object]:
-        state = dict(self.__dict__)
-        del state["_io"], state["_states"]
-        return state
+        return {"init": self._init_args, "history": self._history}
 
     def __setstate__(self, state: dict[str, object]) -> None:
-        self.__dict__.update(state)
-        self._make_buffers()
+        init, history = state["init"], state["history"]
+        self.__init__(*init)  # type: ignore[misc]
+        for op in history:  # type: ignore[attr-defined]
+            if isinstance(op, np.ndarray):
+                self.step(op)
+            else:
+                self.disable(op)
 
     def _add_walls(self, walls: np.ndarray) -> None:
         for a, b in walls:
@@ -136,6 +151,7 @@ class World:
 
     def step(self, actions: np.ndarray) -> list[ContactEvent]:
         """Track the normalized ``actions`` ``(N, 2)`` for one control step; return new contacts."""
+        self._history.append(np.array(actions, dtype=np.float64))
         self.events = []
         setpoints = actions_to_setpoints(actions, self.robot.drive, self.limits)
         dt = self.sim.dt_s / self.sim.substeps
@@ -158,6 +174,7 @@ class World:
 
     def disable(self, robot: int) -> None:
         """Take a robot out of play: it stops and no longer collides (``remove`` finish mode)."""
+        self._history.append(int(robot))
         body = self._bodies[robot]
         for shape in body.shapes:
             shape.filter = _NO_COLLISION
