@@ -117,7 +117,7 @@ def _drain(
     by_key = {(t.label, t.index): t for t in tasks}
     for result in results:
         task = by_key[(result["policy"], result["episode"])]
-        atomic_write(_episode_path(out, task), json.dumps(_json_safe(result)))
+        atomic_write(_episode_path(out, task), json.dumps(_json_safe(result), allow_nan=False))
         bar.update(1)
 
 
@@ -135,7 +135,8 @@ def evaluate(
     ``workers`` or on interruptions.
 
     Returns:
-        The per-policy aggregates written to ``summary.json``.
+        The per-policy aggregates written to ``summary.json`` (undefined values ``None``, so that
+        the result prints as standard JSON).
     """
     out = Path(out_dir)
     for spec in experiment.policies:
@@ -150,9 +151,13 @@ def evaluate(
     for spec in experiment.policies:
         mine = [e for e in episodes if e["policy"] == spec.title]
         summary[spec.title] = aggregate([_nan(e) for e in mine])
-    lines = [json.dumps({k: v for k, v in e.items() if k != "trajectory"}) for e in episodes]
+    lines = [
+        json.dumps({k: v for k, v in e.items() if k != "trajectory"}, allow_nan=False)
+        for e in episodes
+    ]
     atomic_write(out / "episodes.jsonl", "\n".join(lines) + "\n")
-    atomic_write(out / "summary.json", json.dumps(_json_safe(summary), indent=2))
+    safe = _json_safe(summary)
+    atomic_write(out / "summary.json", json.dumps(safe, indent=2, allow_nan=False))
     atomic_write(out / "summary.csv", summary_csv(summary))
     atomic_write(
         out / "table.md", table_markdown(summary, f"{experiment.name}: {experiment.scenario}")
@@ -172,7 +177,7 @@ def evaluate(
             env=experiment.env,
             scenario_params=experiment.scenario_params,
         )
-    return summary
+    return safe
 
 
 def _nan(episode: dict[str, Any]) -> dict[str, Any]:

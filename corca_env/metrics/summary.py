@@ -17,13 +17,13 @@ step, each worth ``dt_s``):
   each robot's first arrival; roaming counts them all. ``time_to_goal_s`` and
   ``path_length_ratio`` (distance travelled over the straight line from the leg's start to the
   goal pursued, i.e. the previous step's goal) are means over legs.
-* ``success_rate``: episodic, fraction of robots that arrived; NaN for roaming (no fixed task),
-  so that averages over episodes can use ``nanmean``. Means over no legs are NaN too.
+* ``success_rate``: episodic, fraction of robots that arrived; ``None`` for roaming (no fixed
+  task). Means over no legs are ``None`` too.
 * Contacts come from :attr:`StepRecord.new_robot_contacts` / ``new_wall_contacts``;
   ``contacts_per_hour`` is robot-robot plus robot-wall per hour of simulated time.
-* ``min_separation_m``: smallest centre-to-centre distance of two active robots (NaN if fewer
-  than two were ever active), the root of the exact float64 ``dx * dx + dy * dy`` of the closest
-  pair, the same on every machine.
+* ``min_separation_m``: smallest centre-to-centre distance of two active robots (``None`` if
+  fewer than two were ever active), the root of the exact float64 ``dx * dx + dy * dy`` of the
+  closest pair, the same on every machine.
 * ``halt_time_s``, ``deadlock_time_s``, ``stuck_time_s``: robot-seconds halted, flagged
   ``in_deadlock`` (from the moment it is recognized; collision clusters never are) and stuck,
   from the monitor's tallies; ``stuck_time_per_robot_s`` lists the stuck time of each robot.
@@ -31,6 +31,10 @@ step, each worth ``dt_s``):
   ``progress_eps_m`` of progress, halted or not) and robot-seconds flagged ``stalled``.
 * ``speed_histogram``: counts of active samples per ``speed_bin_mps`` bin from 0 to the fleet's
   top speed; the last bin also holds speeds above it.
+
+Undefined values are ``None``, never NaN: NaN is not valid JSON and ``nan != nan`` breaks equality
+of summaries (PettingZoo's ``parallel_seed_test`` compares the last step's infos). Aggregators
+over episodes skip ``None`` (:func:`corca_env.evaluation.report.mean_ci95` and ``_combine``).
 
 Implementation: :meth:`EpisodeMetrics.update` costs one monitor kernel and one kernel here (numba,
 preallocated state, no Python loop over robots); the speed sum reproduces numpy's pairwise order,
@@ -49,8 +53,8 @@ from corca_env.config import MonitorConfig
 from corca_env.data_types import EpisodeSetup, StepRecord
 from corca_env.metrics.monitor import DeadlockMonitor, MonitorFlags
 
-SummaryValue = float | int | list[float] | list[int]
-"""A summary entry: a scalar, or a list (histogram, per-robot values)."""
+SummaryValue = float | int | None | list[float] | list[int]
+"""A summary entry: a scalar, ``None`` where undefined, or a list (histogram, per-robot values)."""
 
 # Rows of EpisodeMetrics' per-robot float state, shape (6, N).
 _PREV_X, _PREV_Y, _PREV_GX, _PREV_GY, _PATH, _SCRATCH = range(6)
@@ -58,8 +62,8 @@ _PREV_X, _PREV_Y, _PREV_GX, _PREV_GY, _PATH, _SCRATCH = range(6)
 _SPEED_SUM, _MAX_SPEED, _MIN_MOVING, _MIN_SEP_SQ = range(4)
 
 
-def _mean(values: list[float]) -> float:
-    return float(np.mean(values)) if values else math.nan
+def _mean(values: list[float]) -> float | None:
+    return float(np.mean(values)) if values else None
 
 
 @njit("float64(float64[::1], int64, int64)", cache=True)
@@ -277,25 +281,25 @@ class EpisodeMetrics:
         goals = len(self._leg_times)
         samples = int(self._samples[0])
         speed_sum, max_speed, min_moving, min_sep_sq = (float(v) for v in self._totals)
-        return {
+        summary: dict[str, SummaryValue] = {
             "duration_s": duration,
             "max_speed_mps": max_speed,
-            "min_moving_speed_mps": min_moving if min_moving < math.inf else math.nan,
-            "mean_speed_mps": speed_sum / samples if samples else math.nan,
+            "min_moving_speed_mps": min_moving if min_moving < math.inf else None,
+            "mean_speed_mps": speed_sum / samples if samples else None,
             "halts_single": mon.halts_single,
             "halts_multiple_separate": mon.halts_multiple_separate,
             "halts_multiple_overlapping": mon.halts_multiple_overlapping,
             "deadlocks": mon.deadlocks,
             "collisions": mon.collisions,
-            "success_rate": goals / n if self.setup.episodic and n else math.nan,
+            "success_rate": goals / n if self.setup.episodic and n else None,
             "time_to_goal_s": _mean(self._leg_times),
             "goals_reached": goals,
-            "goals_per_hour": goals / hours if hours else math.nan,
+            "goals_per_hour": goals / hours if hours else None,
             "path_length_ratio": _mean(self._leg_ratios),
             "robot_contacts": self._robot_contacts,
             "wall_contacts": self._wall_contacts,
-            "contacts_per_hour": contacts / hours if hours else math.nan,
-            "min_separation_m": math.sqrt(min_sep_sq) if min_sep_sq < math.inf else math.nan,
+            "contacts_per_hour": contacts / hours if hours else None,
+            "min_separation_m": math.sqrt(min_sep_sq) if min_sep_sq < math.inf else None,
             "halt_time_s": mon.halted_steps * dt,
             "deadlock_time_s": mon.deadlock_steps * dt,
             "stuck_time_s": int(mon.stuck_steps.sum()) * dt,
@@ -303,4 +307,9 @@ class EpisodeMetrics:
             "stall_time_s": mon.stall_steps * dt,
             "stuck_time_per_robot_s": [int(k) * dt for k in mon.stuck_steps],
             "speed_histogram": [int(k) for k in self._histogram],
+        }
+        # NaN positions (a diverged policy) can still make a number non-finite: undefined too.
+        return {
+            k: None if isinstance(v, float) and not math.isfinite(v) else v
+            for k, v in summary.items()
         }

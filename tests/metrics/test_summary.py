@@ -69,7 +69,7 @@ def test_roaming_counts_every_goal_and_has_no_success_rate(make_script, config) 
         vel = [[0.5, 0.0]] if k <= 50 else [[0.0, 0.5]]
         em.update(s.step(vel=vel, arrived=[k in (50, 100)]))
     out = em.summary()
-    assert math.isnan(out["success_rate"])
+    assert out["success_rate"] is None
     assert out["goals_reached"] == 2
     assert out["goals_per_hour"] == pytest.approx(720.0)
     assert out["time_to_goal_s"] == pytest.approx(5.0)
@@ -96,7 +96,7 @@ def test_deadlock_halt_and_stuck_time(make_script, config) -> None:
     assert out["halt_time_s"] == pytest.approx(2 * 141 * 0.1)
     assert out["stuck_time_s"] == pytest.approx(30.0)
     assert out["stuck_time_per_robot_s"] == pytest.approx([15.0, 15.0])
-    assert out["mean_speed_mps"] == 0.0 and math.isnan(out["min_moving_speed_mps"])
+    assert out["mean_speed_mps"] == 0.0 and out["min_moving_speed_mps"] is None
 
 
 def test_inactive_robots_are_left_out(make_script, config) -> None:
@@ -107,7 +107,7 @@ def test_inactive_robots_are_left_out(make_script, config) -> None:
         em.update(s.step(vel=[[0.3, 0.0], [0.7, 0.0]]))
     out = em.summary()
     assert out["max_speed_mps"] == 0.3
-    assert math.isnan(out["min_separation_m"])
+    assert out["min_separation_m"] is None
     assert sum(out["speed_histogram"]) == 10  # type: ignore[arg-type]
 
 
@@ -133,3 +133,17 @@ def test_pickled_metrics_continue_identically(make_script, config) -> None:
         clone.update(r)
     assert clone.summary() == em.summary()
     assert em.summary()["goals_reached"] == 1 and em.summary()["mean_speed_mps"] > 0
+
+
+def test_undefined_values_are_none_and_the_summary_is_json(make_script, config) -> None:
+    import json
+
+    s = make_script([[0.0, 0.0]], [[5.0, 0.0]])
+    em = EpisodeMetrics(config, s.setup)
+    for _ in range(3):
+        em.update(s.step())
+    out = em.summary()
+    assert out["time_to_goal_s"] is None and out["path_length_ratio"] is None
+    assert not any(isinstance(v, float) and math.isnan(v) for v in out.values())
+    assert out == em.summary()  # no NaN: equal to itself
+    json.dumps(out, allow_nan=False)
