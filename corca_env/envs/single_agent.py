@@ -84,7 +84,16 @@ class SingleAgentEnv(gym.Env[np.ndarray, np.ndarray]):
         return observations[self.learner], infos[self.learner]
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        """The learner's action plus the others' own decisions for one control step."""
+        """The learner's action plus the others' own decisions for one control step.
+
+        Raises:
+            RuntimeError: Before the first :meth:`reset`, or after the episode ended.
+        """
+        if not self.env.agents:
+            raise RuntimeError(
+                "step() called with no episode running: call reset() first (before the first "
+                "step and after the episode ended)"
+            )
         live = set(self.env.agents)
         structured = self.env.robot_observations()
         actions: dict[str, Any] = {
