@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 
@@ -347,6 +348,22 @@ def _type_name(tp: object) -> str:
     return getattr(tp, "__name__", str(tp))
 
 
+def _is_integer(value: object) -> bool:
+    """Python or numpy integers; never bools (``True`` is an ``int`` in Python)."""
+    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
+
+
+def _is_real(value: object) -> bool:
+    """Python or numpy integers and floats; never bools, strings or bytes."""
+    return _is_integer(value) or isinstance(value, float | np.floating)
+
+
+def _short(value: object) -> str:
+    """``repr`` of a value cut to a readable length (a 400-digit integer is not a message)."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:40]}...({len(text)} characters)"
+
+
 def _coerce(tp: Any, value: Any, path: str) -> Any:
     """Check ``value`` against the annotation ``tp``; convert int -> float and dict -> dataclass."""
     origin = typing.get_origin(tp)
@@ -363,18 +380,32 @@ def _coerce(tp: Any, value: Any, path: str) -> Any:
             raise ConfigError(f"{path}={value!r} is not allowed: expected a mapping of fields")
         return from_dict(tp, value, f"{path}.")
     if tp is float:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected a number")
-        if not math.isfinite(value):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected a finite number")
-        return float(value)
+        if not _is_real(value):
+            raise ConfigError(
+                f"{path}={_short(value)} is not allowed: expected a number (int or float; not a "
+                f"string, bytes or bool)"
+            )
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number):
+            raise ConfigError(f"{path}={_short(value)} is not allowed: expected a finite number")
+        return number + 0.0  # -0.0 is 0.0: a sign on zero is no rule's business
     if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected an integer")
-        return value
-    if tp is bool or tp is str:
-        if not isinstance(value, tp):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected a {_type_name(tp)}")
+        if not _is_integer(value):
+            raise ConfigError(
+                f"{path}={_short(value)} is not allowed: expected an integer (not a float, "
+                f"string, bytes or bool)"
+            )
+        return int(value)
+    if tp is bool:
+        if not isinstance(value, bool | np.bool_):
+            raise ConfigError(f"{path}={_short(value)} is not allowed: expected true or false")
+        return bool(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{path}={_short(value)} is not allowed: expected a string")
         return value
     if origin is not None and issubclass(origin, Mapping):
         if not isinstance(value, Mapping):
@@ -475,15 +506,56 @@ _YamlLoader.add_implicit_resolver(
 )
 
 
+def _mapping_without_duplicates(loader: _YamlLoader, node: yaml.MappingNode) -> dict[Any, Any]:
+    """Construct a mapping, refusing a key given twice (YAML would silently keep the last)."""
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue  # keys merged in with ``<<`` may be overridden: that is what merging is for
+        key = loader.construct_object(key_node, deep=True)
+        line = key_node.start_mark.line + 1
+        try:
+            duplicate = key in seen
+        except TypeError:
+            raise ConfigError(
+                f"line {line}: key {key!r} is not allowed: expected a scalar"
+            ) from None
+        if duplicate:
+            raise ConfigError(
+                f"duplicate key {key!r} on line {line} (first given on line {seen[key]}): "
+                "each key may appear once per mapping"
+            )
+        seen[key] = line
+    loader.flatten_mapping(node)
+    return loader.construct_mapping(node, deep=True)
+
+
+_YamlLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+    _mapping_without_duplicates,
+)
+
+
 def parse_yaml(text: str) -> Any:
     """A YAML document or scalar (``--set`` values, config files), floats read as in YAML 1.2."""
     return yaml.load(text, Loader=_YamlLoader)
 
 
 def load_yaml(path: str | Path) -> dict[str, Any]:
-    """Read a YAML mapping; an empty file is an empty mapping."""
+    """Read a YAML mapping; an empty file is an empty mapping.
+
+    Raises:
+        ConfigError: On invalid YAML, a key given twice in one mapping (with its line) or a
+            top level that is not a mapping, naming the file.
+    """
     with open(path, encoding="utf-8") as stream:
-        data = parse_yaml(stream.read())
+        text = stream.read()
+    try:
+        data = parse_yaml(text)
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML: {err}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from corca_env.config import require
-from corca_env.scenarios.spec import ScenarioSpec, box_walls, facing
+from corca_env.scenarios.spec import ScenarioSpec, box_polygon, box_walls, facing
 
 
 @dataclass(frozen=True)
@@ -44,4 +44,5 @@ def build(params: AntipodalParams, robot_radius_m: float, rng: np.random.Generat
         bounds=(-half, -half, half, half),
         duration_s=params.duration_s,
         episodic=True,
+        free_space=box_polygon(-half, -half, half, half),
     )

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from corca_env.config import ConfigError, require, require_positive
-from corca_env.scenarios.spec import ScenarioSpec, box_walls, facing
+from corca_env.scenarios.spec import ScenarioSpec, box_polygon, box_walls, facing
 
 
 @dataclass(frozen=True)
@@ -74,6 +75,7 @@ def build_random_arena(
     half = side / 2
     inner = half - robot_radius_m - params.clearance_m
     gap = 2 * robot_radius_m + params.clearance_m
+    _check_arena_room(params, robot_radius_m, side, inner, gap + 2 * robot_radius_m)
     starts = _draw_separated(params.num_robots, inner, gap, rng, "start")
     goals = _draw_separated(params.num_robots, inner, gap + 2 * robot_radius_m, rng, "goal")
     headings = rng.uniform(-np.pi, np.pi, params.num_robots)
@@ -86,7 +88,41 @@ def build_random_arena(
         bounds=(-half, -half, half, half),
         duration_s=params.duration_s,
         episodic=True,
+        free_space=box_polygon(-half, -half, half, half),
     )
+
+
+HEX_DENSITY = math.pi / math.sqrt(12)
+"""Densest packing of equal discs in the plane; no finite packing in a square does better."""
+
+
+def _check_arena_room(
+    params: RandomArenaParams, robot_radius_m: float, side: float, inner: float, goal_gap: float
+) -> None:
+    """Refuse rooms that cannot hold the robots, whatever the seed (before any draw).
+
+    Goals are ``goal_gap`` apart with centres in a square of side ``2 * inner``: discs of
+    diameter ``goal_gap`` about them pack into a square of side ``2 * inner + goal_gap``, so
+    ``num_robots * pi / 4 * goal_gap**2`` cannot exceed that square's area times the hexagonal
+    packing density.
+    """
+    scale = math.sqrt(params.num_robots / 8)
+    smallest = 2 * (robot_radius_m + params.clearance_m) / scale
+    require(
+        inner > 0,
+        "scenario.params.side_m",
+        params.side_m,
+        f"> {smallest:.3f} m: a robot (radius {robot_radius_m:.3f} m) plus clearance_m on each "
+        f"side must fit in the room (side_m * sqrt(num_robots / 8) = {side:.3f} m)",
+    )
+    needed = params.num_robots * math.pi / 4 * goal_gap**2 / HEX_DENSITY
+    if (2 * inner + goal_gap) ** 2 < needed:
+        least = (math.sqrt(needed) - goal_gap + 2 * (robot_radius_m + params.clearance_m)) / scale
+        raise ConfigError(
+            f"scenario.params.side_m={params.side_m!r} is not allowed: expected >= {least:.3f} m "
+            f"to place {params.num_robots} goals {goal_gap:.3f} m apart (even packed densely); "
+            "or lower num_robots or clearance_m"
+        )
 
 
 @dataclass(frozen=True)
@@ -113,10 +149,11 @@ class RoamingParams:
     def __post_init__(self) -> None:
         require(self.num_robots >= 2, "scenario.params.num_robots", self.num_robots, ">= 2")
         require(
-            self.waypoints > self.num_robots,
+            self.waypoints >= 2 * self.num_robots,
             "scenario.params.waypoints",
             self.waypoints,
-            f"more than num_robots = {self.num_robots}",
+            f">= 2 * num_robots = {2 * self.num_robots} (each robot starts on a waypoint and "
+            "heads first for a different one that is nobody's start)",
         )
         require(
             0 < self.ring_radius_m < self.side_m / 2,
@@ -158,4 +195,5 @@ def build_roaming(
         duration_s=params.duration_s,
         episodic=False,
         waypoint_pool=pool,
+        free_space=box_polygon(-half, -half, half, half),
     )

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from corca_env.config import require, require_positive
-from corca_env.scenarios.spec import ScenarioSpec, box_walls
+from corca_env.scenarios.spec import ScenarioSpec, box_polygon, box_walls
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,7 @@ def build_headon(
         bounds=(-half_l, -half_w - 0.5, half_l, half_w + 0.5),
         duration_s=params.duration_s,
         episodic=True,
+        free_space=box_polygon(-half_l, -half_w, half_l, half_w),
     )
 
 
@@ -124,4 +125,5 @@ def build_overtaking(
         bounds=(-length / 2, -half_w - 0.5, length / 2, half_w + 0.5),
         duration_s=params.duration_s,
         episodic=True,
+        free_space=box_polygon(-length / 2, -half_w, length / 2, half_w),
     )

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from corca_env.config import require, require_positive
-from corca_env.scenarios.spec import ScenarioSpec, box_walls, facing
+from corca_env.scenarios.spec import ScenarioSpec, box_polygon, box_walls, facing
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,15 @@ def build_crossing(
     """Robots of each arm aim at the same offsets on the opposite arm."""
     per_arm = params.num_robots // 4
     offsets = params.first_offset_m + params.spacing_m * np.arange(per_arm)
+    reach = float(offsets[-1]) + robot_radius_m
+    require(
+        reach <= params.arm_length_m,
+        "scenario.params.arm_length_m",
+        params.arm_length_m,
+        f">= {reach:.3f} m: the farthest of the {per_arm} robots per arm (first_offset_m + "
+        f"spacing_m * {per_arm - 1} + robot radius) must fit inside its arm; or lower "
+        "num_robots, first_offset_m or spacing_m",
+    )
     arm_angles = np.repeat(np.arange(4) * np.pi / 2, per_arm)
     dist = np.tile(offsets, 4)
     unit = np.column_stack((np.cos(arm_angles), np.sin(arm_angles)))
@@ -74,7 +83,23 @@ def build_crossing(
         bounds=(-length, -length, length, length),
         duration_s=params.duration_s,
         episodic=True,
+        free_space=_crossing_polygon(w, length)
+        if params.walled
+        else box_polygon(-length, -length, length, length),
     )
+
+
+def _crossing_polygon(w: float, length: float) -> np.ndarray:
+    """The plus-shaped inside of the walled crossing, ``(12, 2)`` counter-clockwise."""
+    if w >= length:
+        return box_polygon(-length, -length, length, length)
+    return np.array(
+        [
+            [length, -w], [length, w], [w, w], [w, length], [-w, length], [-w, w],
+            [-length, w], [-length, -w], [-w, -w], [-w, -length], [w, -length], [w, -w],
+        ],
+        dtype=float,
+    )  # fmt: skip
 
 
 def _crossing_walls(w: float, length: float) -> np.ndarray:
@@ -156,4 +181,5 @@ def build_doorway(
         bounds=(-w, -h, w, h),
         duration_s=params.duration_s,
         episodic=True,
+        free_space=box_polygon(-w, -h, w, h),
     )

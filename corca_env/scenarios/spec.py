@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -26,6 +27,9 @@ class ScenarioSpec:
         episodic: True when each robot has one goal (success is defined); False for roaming.
         waypoint_pool: Roaming only: the set each next goal is drawn from on arrival (uniformly,
             among the waypoints no robot is heading for), instead of cycling ``waypoints``.
+        free_space: The walls' inside as a polygon ``(P, 2)`` (its vertices in order), which
+            every start and waypoint must lie in; ``None`` (a user's builder may leave it out):
+            a point counts as inside when rays in 64 directions from it all meet a wall.
     """
 
     name: str
@@ -37,6 +41,7 @@ class ScenarioSpec:
     duration_s: float
     episodic: bool
     waypoint_pool: np.ndarray | None = None
+    free_space: np.ndarray | None = None
 
     @property
     def num_robots(self) -> int:
@@ -50,7 +55,7 @@ class ScenarioSpec:
         return np.concatenate((self.waypoints, self.starts[:, None, :2]), axis=1)
 
     def validate(self, radius_m: float) -> None:
-        """Reject overlapping starts and starts or first goals inside walls.
+        """Reject overlapping starts, and starts or goals inside walls or outside the walls.
 
         Args:
             radius_m: Bounding-disc radius of the robots.
@@ -63,6 +68,7 @@ class ScenarioSpec:
             raise ConfigError(
                 f"scenario '{self.name}': num_robots={n} is not allowed: expected >= 1"
             )
+        self._check_numbers()
         xy = self.starts[:, :2]
         gap = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
         np.fill_diagonal(gap, np.inf)
@@ -75,14 +81,102 @@ class ScenarioSpec:
             )
         if len(self.walls) == 0:
             return
-        for label, points in (("start", xy), ("goal", self.waypoints[:, 0])):
+        for label, points in self._labelled_points():
             clearance = point_segment_distance(points, self.walls).min(axis=1)
             k = int(np.argmin(clearance))
             if clearance[k] < radius_m:
                 raise ConfigError(
-                    f"scenario '{self.name}': {label} of robot_{k} {points[k].round(3).tolist()} "
+                    f"scenario '{self.name}': {label(k)} {points[k].round(3).tolist()} "
                     f"is inside a wall: clearance {clearance[k]:.3f} m, need >= {radius_m:.3f} m"
                 )
+            inside = (
+                points_in_polygon(points, self.free_space)
+                if self.free_space is not None
+                else enclosed_by(points, self.walls)
+            )
+            if not inside.all():
+                k = int(np.flatnonzero(~inside)[0])
+                raise ConfigError(
+                    f"scenario '{self.name}': {label(k)} {points[k].round(3).tolist()} is "
+                    f"outside the walls: enlarge the layout (e.g. its length or side parameter) "
+                    f"or move the robots in"
+                )
+
+    def _labelled_points(self) -> list[tuple[Any, np.ndarray]]:
+        """Starts, every waypoint and the roaming pool, each with a labeller for errors."""
+        k_legs = self.waypoints.shape[1]
+        groups: list[tuple[Any, np.ndarray]] = [
+            (lambda k: f"start of robot_{k}", self.starts[:, :2]),
+            (
+                (lambda k: f"goal of robot_{k}")
+                if k_legs == 1
+                else (lambda k: f"goal {k % k_legs} of robot_{k // k_legs}"),
+                self.waypoints.reshape(-1, 2),
+            ),
+        ]
+        if self.waypoint_pool is not None:
+            groups.append((lambda k: f"roaming waypoint {k}", self.waypoint_pool))
+        return groups
+
+    def _check_numbers(self) -> None:
+        """Every coordinate finite and within :data:`MAX_EXTENT_M`; the duration bounded."""
+        arrays = {"walls": self.walls, "starts": self.starts, "waypoints": self.waypoints}
+        for label, array in arrays.items():
+            values = np.asarray(array, dtype=float)
+            if values.size and not (
+                np.isfinite(values).all() and np.abs(values).max() <= MAX_EXTENT_M
+            ):
+                raise ConfigError(
+                    f"scenario '{self.name}': {label} reach {np.abs(values).max():.3g} m: "
+                    f"expected finite coordinates within {MAX_EXTENT_M:g} m of the origin "
+                    "(lower the layout's lengths)"
+                )
+        if not (0 < self.duration_s <= MAX_DURATION_S):
+            raise ConfigError(
+                f"scenario.params.duration_s={self.duration_s!r} is not allowed: expected "
+                f"0 < duration_s <= {MAX_DURATION_S:g} s"
+            )
+
+
+MAX_EXTENT_M = 1e5
+"""Layout coordinates beyond this many metres are refused (physics in float64 loses precision)."""
+MAX_DURATION_S = 1e7
+"""Longest episode, about 116 simulated days (longer ones overflow step counters)."""
+
+
+def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+    """Even-odd test of points ``(P, 2)`` against a polygon ``(V, 2)``, ``(P,)`` bool."""
+    x, y = points[:, 0:1], points[:, 1:2]
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    straddle = (a[None, :, 1] > y) != (b[None, :, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cross_x = a[None, :, 0] + (y - a[None, :, 1]) * (b[None, :, 0] - a[None, :, 0]) / (
+            b[None, :, 1] - a[None, :, 1]
+        )
+    return np.asarray((straddle & (x < cross_x)).sum(axis=1) % 2 == 1)
+
+
+def enclosed_by(points: np.ndarray, walls: np.ndarray, rays: int = 64) -> np.ndarray:
+    """Whether rays in ``rays`` directions from each point all meet a wall, ``(P,)`` bool."""
+    angles = 2 * np.pi * (np.arange(rays) + 0.5) / rays
+    d = np.column_stack((np.cos(angles), np.sin(angles)))  # (R, 2)
+    a, e = walls[:, 0], walls[:, 1] - walls[:, 0]  # (W, 2)
+    rel = a[None, :, :] - points[:, None, :]  # (P, W, 2)
+    denom = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # (R, W)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (
+            rel[:, None, :, 0] * e[None, None, :, 1] - rel[:, None, :, 1] * e[None, None, :, 0]
+        ) / (denom[None])
+        u = (
+            rel[:, None, :, 0] * d[None, :, None, 1] - rel[:, None, :, 1] * d[None, :, None, 0]
+        ) / (denom[None])
+    hit = (t > 0) & (u >= 0) & (u <= 1)  # (P, R, W)
+    return np.asarray(hit.any(axis=2).all(axis=1))
+
+
+def box_polygon(xmin: float, ymin: float, xmax: float, ymax: float) -> np.ndarray:
+    """The inside of an axis-aligned rectangle as a polygon, ``(4, 2)``."""
+    return np.array([[xmin, ymin], [xmax, ymin], [xmax, ymax], [xmin, ymax]], dtype=float)
 
 
 def box_walls(xmin: float, ymin: float, xmax: float, ymax: float) -> np.ndarray:
