@@ -10,7 +10,15 @@ Quick start::
 """
 
 from corca_env.config import ConfigError, EnvConfig
-from corca_env.envs import CorcaParallelEnv, env, env_ids, make, parallel_env, resolve_config
+from corca_env.envs import (
+    CorcaParallelEnv,
+    config_from_file,
+    env,
+    env_ids,
+    make,
+    parallel_env,
+    resolve_config,
+)
 from corca_env.envs.single_agent import gym_env, register_envs
 from corca_env.scenarios import scenario_names
 
@@ -22,6 +30,7 @@ __all__ = [
     "ConfigError",
     "CorcaParallelEnv",
     "EnvConfig",
+    "config_from_file",
     "env",
     "env_ids",
     "gym_env",

@@ -72,6 +72,17 @@ class RobotConfig:
             self, "robot.", "length_m", "width_m", "mass_kg", "max_speed_mps", "max_turn_rate_dps",
             "max_accel_mps2", "max_turn_accel_dps2",
         )  # fmt: skip
+        # Sane bodies: Chipmunk aborts the process on degenerate polygons (5e-324 m wide).
+        for name, low, high in (("length_m", 0.05, 10.0), ("width_m", 0.05, 10.0)):
+            value = getattr(self, name)
+            require(low <= value <= high, f"robot.{name}", value, f"{low} <= {name} <= {high} m")
+        require(0.1 <= self.mass_kg <= 1e4, "robot.mass_kg", self.mass_kg, "0.1 <= mass <= 1e4 kg")
+        for name, high in (
+            ("max_speed_mps", 20.0), ("max_turn_rate_dps", 3600.0),
+            ("max_accel_mps2", 100.0), ("max_turn_accel_dps2", 36000.0),
+        ):  # fmt: skip
+            value = getattr(self, name)
+            require(value <= high, f"robot.{name}", value, f"0 < {name} <= {high}")
         require(self.drive in ("diff", "omni"), "robot.drive", self.drive, "'diff' or 'omni'")
         require(
             abs(self.footprint_offset_m) < self.length_m / 2,
@@ -95,8 +106,8 @@ class SimConfig:
     substeps: int = 4
 
     def __post_init__(self) -> None:
-        require(self.dt_s > 0, "sim.dt_s", self.dt_s, "a value > 0")
-        require(self.substeps >= 1, "sim.substeps", self.substeps, "an integer >= 1")
+        require(0 < self.dt_s <= 1.0, "sim.dt_s", self.dt_s, "0 < dt_s <= 1 s")
+        require(1 <= self.substeps <= 1000, "sim.substeps", self.substeps, "1 <= substeps <= 1000")
 
 
 @dataclass(frozen=True)
@@ -335,11 +346,52 @@ class EnvConfig:
         )
         require(self.goal_tolerance_m > 0, "goal_tolerance_m", self.goal_tolerance_m, "> 0")
         if self.duration_s is not None:
-            require(self.duration_s > 0, "duration_s", self.duration_s, "a value > 0 or null")
+            require(
+                0 < self.duration_s <= MAX_DURATION_S,
+                "duration_s",
+                self.duration_s,
+                f"0 < duration_s <= {MAX_DURATION_S:g} s, or null",
+            )
         if self.max_cycles is not None:
-            require(self.max_cycles >= 1, "max_cycles", self.max_cycles, "an integer >= 1 or null")
-        require(self.render_fps > 0, "render_fps", self.render_fps, "an integer > 0")
+            require(
+                1 <= self.max_cycles <= MAX_CYCLES,
+                "max_cycles",
+                self.max_cycles,
+                f"an integer 1 ... {MAX_CYCLES}, or null",
+            )
+        require(0 < self.render_fps <= 1000, "render_fps", self.render_fps, "an integer 1 ... 1000")
+        self._check_tunnelling()
 
+    def _check_tunnelling(self) -> None:
+        """Refuse steps so long that robots pass through walls or each other between substeps.
+
+        Chipmunk tests overlaps at the end of each substep. Walls are segments of no thickness,
+        so a robot is stopped only if some substep ends with it overlapping the wall, and pushed
+        back the right way only if it is then less than half across. Two robots closing at
+        twice the top speed must likewise not overlap by more than half the body. The fastest
+        point of a body (centre speed plus turn rate x reach) may therefore travel at most
+        ``min(length_m, width_m) / 4`` per substep: ``2 x travel <= min / 2``. At the defaults
+        that is 0.037 m of 0.126 m.
+        """
+        robot, sim = self.robot, self.sim
+        point_speed = robot.max_speed_mps + math.radians(robot.max_turn_rate_dps) * robot.radius_m
+        travel = point_speed * sim.dt_s / sim.substeps
+        allowed = min(robot.length_m, robot.width_m) / 4
+        if travel > allowed:
+            need = math.ceil(point_speed * sim.dt_s / allowed)
+            raise ConfigError(
+                f"sim.dt_s={sim.dt_s!r} with sim.substeps={sim.substeps} and "
+                f"robot.max_speed_mps={robot.max_speed_mps!r} is not allowed: a robot's fastest "
+                f"point moves {travel:.3f} m per substep, expected <= min(length_m, width_m) / 4 "
+                f"= {allowed:.3f} m (else it tunnels through walls): raise substeps to >= {need}, "
+                "or lower dt_s or the speed limits"
+            )
+
+
+MAX_DURATION_S = 1e7
+"""Longest episode, about 116 simulated days (longer ones overflow step counters)."""
+MAX_CYCLES = 10**9
+"""Most control steps of an episode."""
 
 T = TypeVar("T")
 

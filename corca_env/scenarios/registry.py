@@ -196,6 +196,8 @@ def build_scenario(
     try:
         spec.validate(robot_radius_m)
     except ConfigError as err:
+        if str(err).startswith("scenario.params."):
+            raise
         raise ConfigError(f"{err} [{_seed_of(rng)}]") from None
     return spec
 

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from corca_env.config import ConfigError
+from corca_env.config import MAX_DURATION_S, ConfigError
 from corca_env.geometry import point_segment_distance
 
 
@@ -140,8 +140,6 @@ class ScenarioSpec:
 
 MAX_EXTENT_M = 1e5
 """Layout coordinates beyond this many metres are refused (physics in float64 loses precision)."""
-MAX_DURATION_S = 1e7
-"""Longest episode, about 116 simulated days (longer ones overflow step counters)."""
 
 
 def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
