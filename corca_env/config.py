@@ -106,7 +106,7 @@ class SimConfig:
     substeps: int = 4
 
     def __post_init__(self) -> None:
-        require(0 < self.dt_s <= 1.0, "sim.dt_s", self.dt_s, "0 < dt_s <= 1 s")
+        require(1e-4 <= self.dt_s <= 1.0, "sim.dt_s", self.dt_s, "1e-4 <= dt_s <= 1 s")
         require(1 <= self.substeps <= 1000, "sim.substeps", self.substeps, "1 <= substeps <= 1000")
 
 
@@ -290,7 +290,7 @@ class MonitorConfig:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            require(value > 0, f"monitor.{f.name}", value, "a value > 0")
+            require(0 < value <= 1e7, f"monitor.{f.name}", value, "0 < value <= 1e7")
 
 
 @dataclass(frozen=True)

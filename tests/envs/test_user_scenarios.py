@@ -1,4 +1,4 @@
-"""Users' own scenarios by YAML path and own builders by import path, in workers too; strict configs."""
+"""Own scenarios by YAML path, own builders by import path (workers too); strict configs."""
 
 import multiprocessing
 import textwrap
