@@ -28,7 +28,6 @@ import numpy as np
 
 from corca_env.config import ConfigError
 from corca_env.geometry import point_segment_distance
-from corca_env.sensors.grid import near_pairs
 
 MAX_ROBOTS = 100_000
 """More robots than this are refused (memory grows with the count; 10,000 took 2.45 GB)."""
@@ -91,15 +90,21 @@ def square_segment_distance(centres: np.ndarray, half: float, walls: np.ndarray)
 
 
 def _pairs_ok(xy: np.ndarray, jitter: float, diameter: float) -> bool:
-    """Whether every two starts' jitter squares stay a robot diameter apart."""
-    n = len(xy)
-    if n < 2:
-        return True
-    offsets, indices, _ = near_pairs(xy, np.ones(n, dtype=bool), (diameter + 2 * jitter) * 1.5)
-    rows = np.repeat(np.arange(n), np.diff(offsets))
-    gap = np.abs(xy[rows] - xy[indices]) - 2 * jitter
-    keep = rows != indices
-    return bool(np.all(np.hypot(*np.maximum(gap[keep], 0.0).T) >= diameter))
+    """Whether every two starts' jitter squares stay a robot diameter apart.
+
+    Sort and sweep on x: only pairs less than ``diameter + 2 * jitter`` apart in x can fail.
+    """
+    order = xy[np.argsort(xy[:, 0], kind="stable")]
+    reach = diameter + 2 * jitter
+    for k in range(1, len(order)):
+        delta = np.abs(order[k:] - order[:-k])
+        near = delta[:, 0] < reach
+        if not near.any():
+            return True  # sorted by x: pairs further apart in the order are further in x
+        gap = np.maximum(delta[near] - 2 * jitter, 0.0)
+        if np.any(np.hypot(gap[:, 0], gap[:, 1]) < diameter):
+            return False
+    return True
 
 
 def _walls_ok(xy: np.ndarray, jitter: float, walls: np.ndarray, radius: float) -> bool:
