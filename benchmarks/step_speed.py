@@ -64,9 +64,7 @@ print(json.dumps(out))
 
 def export(revision: str, folder: Path) -> None:
     archive = folder / "tree.tar"
-    subprocess.run(
-        ["git", "-C", str(ROOT), "archive", "-o", str(archive), revision], check=True
-    )
+    subprocess.run(["git", "-C", str(ROOT), "archive", "-o", str(archive), revision], check=True)
     with tarfile.open(archive) as tar:
         tar.extractall(folder / "tree", filter="data")
 

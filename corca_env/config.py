@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 
@@ -71,6 +72,17 @@ class RobotConfig:
             self, "robot.", "length_m", "width_m", "mass_kg", "max_speed_mps", "max_turn_rate_dps",
             "max_accel_mps2", "max_turn_accel_dps2",
         )  # fmt: skip
+        # Sane bodies: Chipmunk aborts the process on degenerate polygons (5e-324 m wide).
+        for name, low, high in (("length_m", 0.05, 10.0), ("width_m", 0.05, 10.0)):
+            value = getattr(self, name)
+            require(low <= value <= high, f"robot.{name}", value, f"{low} <= {name} <= {high} m")
+        require(0.1 <= self.mass_kg <= 1e4, "robot.mass_kg", self.mass_kg, "0.1 <= mass <= 1e4 kg")
+        for name, high in (
+            ("max_speed_mps", 20.0), ("max_turn_rate_dps", 3600.0),
+            ("max_accel_mps2", 100.0), ("max_turn_accel_dps2", 36000.0),
+        ):  # fmt: skip
+            value = getattr(self, name)
+            require(value <= high, f"robot.{name}", value, f"0 < {name} <= {high}")
         require(self.drive in ("diff", "omni"), "robot.drive", self.drive, "'diff' or 'omni'")
         require(
             abs(self.footprint_offset_m) < self.length_m / 2,
@@ -94,8 +106,8 @@ class SimConfig:
     substeps: int = 4
 
     def __post_init__(self) -> None:
-        require(self.dt_s > 0, "sim.dt_s", self.dt_s, "a value > 0")
-        require(self.substeps >= 1, "sim.substeps", self.substeps, "an integer >= 1")
+        require(1e-4 <= self.dt_s <= 1.0, "sim.dt_s", self.dt_s, "1e-4 <= dt_s <= 1 s")
+        require(1 <= self.substeps <= 1000, "sim.substeps", self.substeps, "1 <= substeps <= 1000")
 
 
 @dataclass(frozen=True)
@@ -278,7 +290,7 @@ class MonitorConfig:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            require(value > 0, f"monitor.{f.name}", value, "a value > 0")
+            require(0 < value <= 1e7, f"monitor.{f.name}", value, "0 < value <= 1e7")
 
 
 @dataclass(frozen=True)
@@ -334,17 +346,74 @@ class EnvConfig:
         )
         require(self.goal_tolerance_m > 0, "goal_tolerance_m", self.goal_tolerance_m, "> 0")
         if self.duration_s is not None:
-            require(self.duration_s > 0, "duration_s", self.duration_s, "a value > 0 or null")
+            require(
+                0 < self.duration_s <= MAX_DURATION_S,
+                "duration_s",
+                self.duration_s,
+                f"0 < duration_s <= {MAX_DURATION_S:g} s, or null",
+            )
         if self.max_cycles is not None:
-            require(self.max_cycles >= 1, "max_cycles", self.max_cycles, "an integer >= 1 or null")
-        require(self.render_fps > 0, "render_fps", self.render_fps, "an integer > 0")
+            require(
+                1 <= self.max_cycles <= MAX_CYCLES,
+                "max_cycles",
+                self.max_cycles,
+                f"an integer 1 ... {MAX_CYCLES}, or null",
+            )
+        require(0 < self.render_fps <= 1000, "render_fps", self.render_fps, "an integer 1 ... 1000")
+        self._check_tunnelling()
 
+    def _check_tunnelling(self) -> None:
+        """Refuse steps so long that robots pass through walls or each other between substeps.
+
+        Chipmunk tests overlaps at the end of each substep. Walls are segments of no thickness,
+        so a robot is stopped only if some substep ends with it overlapping the wall, and pushed
+        back the right way only if it is then less than half across. Two robots closing at
+        twice the top speed must likewise not overlap by more than half the body. The fastest
+        point of a body (centre speed plus turn rate x reach) may therefore travel at most
+        ``min(length_m, width_m) / 4`` per substep: ``2 x travel <= min / 2``. At the defaults
+        that is 0.037 m of 0.126 m.
+        """
+        robot, sim = self.robot, self.sim
+        point_speed = robot.max_speed_mps + math.radians(robot.max_turn_rate_dps) * robot.radius_m
+        travel = point_speed * sim.dt_s / sim.substeps
+        allowed = min(robot.length_m, robot.width_m) / 4
+        if travel > allowed:
+            need = math.ceil(point_speed * sim.dt_s / allowed)
+            raise ConfigError(
+                f"sim.dt_s={sim.dt_s!r} with sim.substeps={sim.substeps} and "
+                f"robot.max_speed_mps={robot.max_speed_mps!r} is not allowed: a robot's fastest "
+                f"point moves {travel:.3f} m per substep, expected <= min(length_m, width_m) / 4 "
+                f"= {allowed:.3f} m (else it tunnels through walls): raise substeps to >= {need}, "
+                "or lower dt_s or the speed limits"
+            )
+
+
+MAX_DURATION_S = 1e7
+"""Longest episode, about 116 simulated days (longer ones overflow step counters)."""
+MAX_CYCLES = 10**9
+"""Most control steps of an episode."""
 
 T = TypeVar("T")
 
 
 def _type_name(tp: object) -> str:
     return getattr(tp, "__name__", str(tp))
+
+
+def _is_integer(value: object) -> bool:
+    """Python or numpy integers; never bools (``True`` is an ``int`` in Python)."""
+    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
+
+
+def _is_real(value: object) -> bool:
+    """Python or numpy integers and floats; never bools, strings or bytes."""
+    return _is_integer(value) or isinstance(value, float | np.floating)
+
+
+def _short(value: object) -> str:
+    """``repr`` of a value cut to a readable length (a 400-digit integer is not a message)."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:40]}...({len(text)} characters)"
 
 
 def _coerce(tp: Any, value: Any, path: str) -> Any:
@@ -363,18 +432,32 @@ def _coerce(tp: Any, value: Any, path: str) -> Any:
             raise ConfigError(f"{path}={value!r} is not allowed: expected a mapping of fields")
         return from_dict(tp, value, f"{path}.")
     if tp is float:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected a number")
-        if not math.isfinite(value):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected a finite number")
-        return float(value)
+        if not _is_real(value):
+            raise ConfigError(
+                f"{path}={_short(value)} is not allowed: expected a number (int or float; not a "
+                f"string, bytes or bool)"
+            )
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number):
+            raise ConfigError(f"{path}={_short(value)} is not allowed: expected a finite number")
+        return number + 0.0  # -0.0 is 0.0: a sign on zero is no rule's business
     if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected an integer")
-        return value
-    if tp is bool or tp is str:
-        if not isinstance(value, tp):
-            raise ConfigError(f"{path}={value!r} is not allowed: expected a {_type_name(tp)}")
+        if not _is_integer(value):
+            raise ConfigError(
+                f"{path}={_short(value)} is not allowed: expected an integer (not a float, "
+                f"string, bytes or bool)"
+            )
+        return int(value)
+    if tp is bool:
+        if not isinstance(value, bool | np.bool_):
+            raise ConfigError(f"{path}={_short(value)} is not allowed: expected true or false")
+        return bool(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{path}={_short(value)} is not allowed: expected a string")
         return value
     if origin is not None and issubclass(origin, Mapping):
         if not isinstance(value, Mapping):
@@ -475,15 +558,59 @@ _YamlLoader.add_implicit_resolver(
 )
 
 
+def _mapping_without_duplicates(loader: _YamlLoader, node: yaml.MappingNode) -> dict[Any, Any]:
+    """Construct a mapping, refusing a key given twice (YAML would silently keep the last)."""
+    seen: dict[Any, int] = {}
+    for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue  # keys merged in with ``<<`` may be overridden: that is what merging is for
+        key = loader.construct_object(key_node, deep=True)
+        line = key_node.start_mark.line + 1
+        try:
+            duplicate = key in seen
+        except TypeError:
+            raise ConfigError(
+                f"line {line}: key {key!r} is not allowed: expected a scalar"
+            ) from None
+        if duplicate:
+            raise ConfigError(
+                f"duplicate key {key!r} on line {line} (first given on line {seen[key]}): "
+                "each key may appear once per mapping"
+            )
+        seen[key] = line
+    loader.flatten_mapping(node)
+    return loader.construct_mapping(node, deep=True)
+
+
+_YamlLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+    _mapping_without_duplicates,
+)
+
+
 def parse_yaml(text: str) -> Any:
     """A YAML document or scalar (``--set`` values, config files), floats read as in YAML 1.2."""
     return yaml.load(text, Loader=_YamlLoader)
 
 
 def load_yaml(path: str | Path) -> dict[str, Any]:
-    """Read a YAML mapping; an empty file is an empty mapping."""
+    """Read a YAML mapping; an empty file is an empty mapping.
+
+    Raises:
+        ConfigError: On invalid YAML, a key given twice in one mapping (with its line) or a
+            top level that is not a mapping, naming the file.
+    """
     with open(path, encoding="utf-8") as stream:
-        data = parse_yaml(stream.read())
+        text = stream.read()
+    try:
+        data = parse_yaml(text)
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise ConfigError(f"{path}: not valid YAML{where}: {problem}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):

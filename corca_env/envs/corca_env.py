@@ -10,7 +10,7 @@ from pettingzoo import ParallelEnv
 
 from corca_env.config import EnvConfig
 from corca_env.data_types import EpisodeSetup, ObservationBatch, RobotObservation
-from corca_env.envs.actions import action_array, action_rows
+from corca_env.envs.actions import validate_action_array, validate_action_dict
 from corca_env.envs.observation import observation_space
 from corca_env.scenarios import ScenarioSpec
 from corca_env.sim import Episode, Frame, StepArrays, step_infos
@@ -88,7 +88,9 @@ class CorcaParallelEnv(ParallelEnv):
         render_mode: str | None = None,
         scenario_id: str | None = None,
     ) -> None:
-        self.config = config or EnvConfig()
+        if config is not None and not isinstance(config, EnvConfig):
+            raise TypeError(f"config must be an EnvConfig or None, got {type(config).__name__}")
+        self.config = EnvConfig() if config is None else config
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode={render_mode!r} is not allowed: expected None, 'rgb_array' or 'human'"
@@ -169,8 +171,7 @@ class CorcaParallelEnv(ParallelEnv):
             raise RuntimeError("step() called with no live agents: call reset() first")
         live = [(agent, self._agent_index[agent]) for agent in self.agents]
         commands = np.zeros((self.num_robots, 2))
-        rows = action_rows(actions, self.agents, self._live, self._agent_index)
-        commands[[self._agent_index[a] for a in actions]] = rows
+        commands[self.core.live] = validate_action_dict(actions, self.agents)  # robot order
         step = self._advance(commands)
         infos_list = step_infos(step)
         rewards, terminated, truncated = (
@@ -201,7 +202,7 @@ class CorcaParallelEnv(ParallelEnv):
         """
         if not self.agents:
             raise RuntimeError("step_array() called with no live agents: call reset() first")
-        values = action_array(actions, self.agents)
+        values = validate_action_array(actions, self.agents)
         commands = np.zeros((self.num_robots, 2))
         commands[self.core.live] = values  # agents are listed in robot order
         return self._advance(commands)

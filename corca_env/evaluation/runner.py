@@ -211,7 +211,7 @@ def _drain(
     by_key = {(t.label, t.index): t for t in tasks}
     for result in results:
         task = by_key[(result["policy"], result["episode"])]
-        atomic_write(_episode_path(out, task), json.dumps(_json_safe(result)))
+        atomic_write(_episode_path(out, task), json.dumps(_json_safe(result), allow_nan=False))
         bar.update(1)
 
 
@@ -229,7 +229,8 @@ def evaluate(
     ``workers`` or on interruptions.
 
     Returns:
-        The per-policy aggregates written to ``summary.json``.
+        The per-policy aggregates written to ``summary.json`` (undefined values ``None``, so that
+        the result prints as standard JSON).
     """
     out = Path(out_dir)
     for spec in experiment.policies:
@@ -269,9 +270,13 @@ def _report(
     for spec in experiment.policies:
         mine = [e for e in episodes if e["policy"] == spec.title]
         summary[spec.title] = aggregate([_nan(e) for e in mine])
-    lines = [json.dumps({k: v for k, v in e.items() if k != "trajectory"}) for e in episodes]
+    lines = [
+        json.dumps({k: v for k, v in e.items() if k != "trajectory"}, allow_nan=False)
+        for e in episodes
+    ]
     atomic_write(out / "episodes.jsonl", "\n".join(lines) + "\n")
-    atomic_write(out / "summary.json", json.dumps(_json_safe(summary), indent=2))
+    safe = _json_safe(summary)
+    atomic_write(out / "summary.json", json.dumps(safe, indent=2, allow_nan=False))
     atomic_write(out / "summary.csv", summary_csv(summary))
     title = f"{experiment.name}: {experiment.scenario}"
     paper = is_paper_protocol(experiment)
@@ -300,7 +305,7 @@ def _report(
             env=experiment.env,
             scenario_params=experiment.scenario_params,
         )
-    return summary
+    return safe
 
 
 def _nan(episode: dict[str, Any]) -> dict[str, Any]:

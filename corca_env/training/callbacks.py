@@ -30,7 +30,8 @@ def fleet_rates(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
     Rates are totals over the summed simulated time, so short and long episodes weigh by time.
     """
     hours = sum(e["duration_s"] for e in episodes) / 3600.0
-    successes = [e["success_rate"] for e in episodes if not math.isnan(e["success_rate"])]
+    successes = [e["success_rate"] for e in episodes if e["success_rate"] is not None]
+    speeds = [e["mean_speed_mps"] for e in episodes if e["mean_speed_mps"] is not None]
     contacts = sum(e["robot_contacts"] + e["wall_contacts"] for e in episodes)
     return {
         "success_rate": sum(successes) / len(successes) if successes else math.nan,
@@ -38,7 +39,8 @@ def fleet_rates(episodes: Sequence[Mapping[str, Any]]) -> dict[str, float]:
         "collisions_per_hour": sum(e["collisions"] for e in episodes) / hours,
         "deadlocks_per_hour": sum(e["deadlocks"] for e in episodes) / hours,
         "stalls_per_hour": sum(e["stalls"] for e in episodes) / hours,
-        "mean_speed_mps": sum(e["mean_speed_mps"] for e in episodes) / len(episodes),
+        "group_stalls_per_hour": sum(e["group_stalls"] for e in episodes) / hours,
+        "mean_speed_mps": sum(speeds) / len(speeds) if speeds else math.nan,
     }
 
 

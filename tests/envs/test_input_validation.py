@@ -20,21 +20,21 @@ def _actions(env: corca_env.CorcaParallelEnv) -> dict[str, np.ndarray]:
 def test_wrong_shape_names_the_agent(env: corca_env.CorcaParallelEnv) -> None:
     actions = _actions(env)
     actions["robot_3"] = np.zeros(3)
-    with pytest.raises(ValueError, match=r"robot_3 has shape \(3,\)"):
+    with pytest.raises(ValueError, match=r"robot_3=.* has shape \(3,\)"):
         env.step(actions)
 
 
 def test_nan_action_names_the_agent(env: corca_env.CorcaParallelEnv) -> None:
     actions = _actions(env)
     actions["robot_5"] = np.array([np.nan, 0.0])
-    with pytest.raises(ValueError, match="robot_5 is not finite"):
+    with pytest.raises(ValueError, match=r"robot_5=.* is not finite"):
         env.step(actions)
 
 
 def test_unknown_and_missing_agents(env: corca_env.CorcaParallelEnv) -> None:
     actions = _actions(env)
     actions["robot_99"] = np.zeros(2)
-    with pytest.raises(ValueError, match="unknown agent 'robot_99'"):
+    with pytest.raises(ValueError, match="agent 'robot_99', which is not live"):
         env.step(actions)
     actions = _actions(env)
     del actions["robot_2"]
@@ -107,7 +107,7 @@ def test_step_array_checks_shape_and_values(env: corca_env.CorcaParallelEnv) -> 
         env.step_array(np.zeros((7, 2)))
     actions = np.zeros((8, 2))
     actions[4, 1] = np.inf
-    with pytest.raises(ValueError, match="robot_4 is not finite"):
+    with pytest.raises(ValueError, match=r"robot_4=\[0.0, inf\] is not finite"):
         env.step_array(actions)
-    with pytest.raises(ValueError, match=r"robot_0 has shape \(3,\)"):
+    with pytest.raises(ValueError, match=r"shape \(8, 3\): expected \(8, 2\)"):
         env.step_array(np.zeros((8, 3)))
