@@ -144,6 +144,115 @@ class SonarConfig:
 
 
 @dataclass(frozen=True)
+class TrackerConfig:
+    """The sonar-only neighbour estimator (:mod:`corca_env.sensors.sonar_tracker`).
+
+    Defaults were tuned with ``benchmarks/sonar_tracker_quality.py`` (single-ray and cone sonar,
+    ORCA and C-ORCA traffic); see ``docs/sonar_tracker.md``.
+
+    Attributes:
+        max_tracks: Track slots per robot (the most neighbours one robot can report).
+        wall_margin_m: A beam is a robot echo when it reads shorter than the range the known
+            walls predict by more than this plus ``wall_margin_per_m`` per metre of range plus
+            three sonar noise standard deviations.
+        wall_margin_per_m: Range-proportional part of the wall margin.
+        cluster_gap_m: Echo points of ring-adjacent beams closer than this form one cluster.
+        center_offset_m: The disc centre is placed this far behind a cluster's echo centroid,
+            along the beam: the measured median depth of a Pioneer's centre of rotation behind
+            the point a beam hits.
+        sigma_along_m: Measurement standard deviation along the beam (face depth spread).
+        sigma_across_m: Measurement standard deviation across the beam for a one-beam cluster
+            (where on the footprint's width the ray struck), divided by sqrt(beams).
+        cone_across_gain: ``cone`` model only: adds ``gain * range * tan(half fov)`` across the
+            beam (the echo can come from anywhere in the cone).
+        accel_std_mps2: White-acceleration process noise of the constant-velocity filter.
+        init_speed_std_mps: Velocity standard deviation of a new track.
+        gate_chi2: Mahalanobis gate (squared) for pairing a cluster with a track.
+        gate_max_m: Euclidean gate on top of the Mahalanobis one.
+        spawn_exclusion_m: An unpaired cluster this close to an existing track starts no track
+            (a second face of the same robot).
+        confirm_hits: A tentative track is confirmed after this many paired steps ...
+        confirm_window: ... among its last ``confirm_window`` steps.
+        tentative_max_miss_steps: A tentative track unpaired for more steps is deleted.
+        coast_max_steps: A confirmed track unpaired for more steps is deleted (beam gaps).
+        max_position_std_m: A track whose position standard deviation exceeds this is deleted.
+        negative_core_shrink_m: Negative information uses a disc of the footprint's inscribed
+            radius (about the centre of rotation) less this: any beam through it must echo.
+        negative_margin_m: A beam contradicts a track when it reads longer than where it enters
+            the track's core disc by more than this.
+        push_std_m: A paired track whose core a free beam crosses is pushed out of the beam by a
+            one-dimensional update with this standard deviation.
+        negative_kill_steps: An unpaired track contradicted on this many consecutive steps is
+            deleted (a tentative one on the first).
+        merge_m: Of two tracks closer than this, the younger is deleted.
+        max_speed_mps: Estimated speeds are capped at this.
+        radius_std_gain: Reported radius = robot radius + gain * position std (largest axis) ...
+        radius_inflation_max_m: ... capped at this inflation.
+    """
+
+    max_tracks: int = 12
+    wall_margin_m: float = 0.1
+    wall_margin_per_m: float = 0.02
+    cluster_gap_m: float = 0.5
+    center_offset_m: float = 0.24
+    sigma_along_m: float = 0.1
+    sigma_across_m: float = 0.18
+    cone_across_gain: float = 0.5
+    accel_std_mps2: float = 0.5
+    init_speed_std_mps: float = 0.5
+    gate_chi2: float = 9.21
+    gate_max_m: float = 1.0
+    spawn_exclusion_m: float = 0.6
+    confirm_hits: int = 3
+    confirm_window: int = 5
+    tentative_max_miss_steps: int = 2
+    coast_max_steps: int = 20
+    max_position_std_m: float = 0.6
+    negative_core_shrink_m: float = 0.05
+    negative_margin_m: float = 0.1
+    push_std_m: float = 0.1
+    negative_kill_steps: int = 2
+    merge_m: float = 0.35
+    max_speed_mps: float = 1.0
+    radius_std_gain: float = 1.0
+    radius_inflation_max_m: float = 0.2
+
+    def __post_init__(self) -> None:
+        prefix = "perception.tracker."
+        require_positive(
+            self, prefix, "max_tracks", "cluster_gap_m", "sigma_along_m", "sigma_across_m",
+            "accel_std_mps2", "init_speed_std_mps", "gate_chi2", "gate_max_m", "confirm_hits",
+            "confirm_window", "coast_max_steps", "max_position_std_m", "push_std_m",
+            "negative_kill_steps", "max_speed_mps",
+        )  # fmt: skip
+        for name in (
+            "wall_margin_m", "wall_margin_per_m", "center_offset_m", "cone_across_gain",
+            "spawn_exclusion_m", "tentative_max_miss_steps", "negative_core_shrink_m",
+            "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m",
+        ):  # fmt: skip
+            value = getattr(self, name)
+            require(value >= 0, f"{prefix}{name}", value, "a value >= 0")
+        require(
+            self.max_tracks <= 64, f"{prefix}max_tracks", self.max_tracks, "an integer <= 64"
+        )
+        require(
+            self.confirm_window <= 62,
+            f"{prefix}confirm_window",
+            self.confirm_window,
+            "an integer <= 62 (a bit mask holds the history)",
+        )
+        require(
+            self.confirm_hits <= self.confirm_window,
+            f"{prefix}confirm_hits",
+            self.confirm_hits,
+            f"an integer <= confirm_window = {self.confirm_window}",
+        )
+
+
+PERCEPTION_MODELS = ("exact", "sonar")
+
+
+@dataclass(frozen=True)
 class PerceptionConfig:
     """Perceived neighbours: the standard ORCA sensing assumption, optionally noisy.
 
@@ -153,6 +262,9 @@ class PerceptionConfig:
         position_noise_std_m: Gaussian noise on each perceived relative position component.
         velocity_noise_std_mps: Gaussian noise on each perceived velocity component.
         wall_range_m: Wall segments closer than this are reported in the structured observation.
+        model: ``exact`` (the simulator's state, the standard ORCA assumption) or ``sonar``
+            (each robot's own :class:`corca_env.sensors.sonar_tracker.SonarTracker`).
+        tracker: Parameters of the ``sonar`` model's estimator.
     """
 
     range_m: float = 5.0
@@ -160,8 +272,12 @@ class PerceptionConfig:
     position_noise_std_m: float = 0.0
     velocity_noise_std_mps: float = 0.0
     wall_range_m: float = 5.0
+    model: str = "exact"
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
 
     def __post_init__(self) -> None:
+        if self.model not in PERCEPTION_MODELS:
+            raise unknown_choice_error("perception.model", self.model, list(PERCEPTION_MODELS))
         require(self.range_m > 0, "perception.range_m", self.range_m, "a value > 0")
         require(self.wall_range_m > 0, "perception.wall_range_m", self.wall_range_m, "> 0")
         for name in ("position_noise_std_m", "velocity_noise_std_mps"):

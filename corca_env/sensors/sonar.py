@@ -35,6 +35,21 @@ HEADINGS_DEG = np.array(
 NUM_TRANSDUCERS = len(HEADINGS_DEG)
 
 
+def ray_pattern(config: SonarConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Body-frame origins ``(16 * k, 2)`` and directions ``(16 * k,)`` of the rays the ring casts.
+
+    Transducer ``b`` owns rays ``b * k`` to ``b * k + k - 1`` (``k = 1`` for ``single_ray``,
+    ``cone_rays`` for ``cone``); its reading is the nearest of their returns.
+    """
+    if config.model == "single_ray":
+        offsets = np.zeros(1)
+    else:
+        half = np.radians(config.cone_fov_deg) / 2
+        offsets = np.linspace(-half, half, config.cone_rays)
+    angles = np.radians(HEADINGS_DEG)[:, None] + offsets[None, :]
+    return np.repeat(MOUNTS_BODY_M, len(offsets), axis=0), angles.reshape(-1)
+
+
 class SonarRing:
     """Computes every robot's 16 sonar ranges from robot poses and the scene's segments.
 
@@ -44,15 +59,8 @@ class SonarRing:
 
     def __init__(self, config: SonarConfig) -> None:
         self.config = config
-        if config.model == "single_ray":
-            offsets = np.zeros(1)
-        else:
-            half = np.radians(config.cone_fov_deg) / 2
-            offsets = np.linspace(-half, half, config.cone_rays)
-        self._rays_per_transducer = len(offsets)
-        angles = np.radians(HEADINGS_DEG)[:, None] + offsets[None, :]
-        self._ray_angles = angles.reshape(-1)  # (16 * k,)
-        self._ray_mounts = np.repeat(MOUNTS_BODY_M, len(offsets), axis=0)  # (16 * k, 2)
+        self._ray_mounts, self._ray_angles = ray_pattern(config)  # (16 * k, 2), (16 * k,)
+        self._rays_per_transducer = len(self._ray_angles) // NUM_TRANSDUCERS
         self._reach_m = float(np.hypot(*MOUNTS_BODY_M.T).max()) + config.range_max_m
 
     @property

@@ -1,0 +1,167 @@
+"""Sonar-only neighbour estimation: each robot tracks the others from its own 16 sonar ranges.
+
+The output is the same table as the exact perception (:mod:`corca_env.sensors.neighbors`):
+rows ``(rel_px, rel_py, vx, vy, radius)``, world frame, nearest first, so ORCA and C-ORCA run on
+it unchanged. A robot's estimate uses only its own readings, its own pose, the known walls, the
+known transducer geometry and the known Pioneer footprint; never another robot's state.
+
+Pipeline per robot and step (compiled in :mod:`corca_env.sensors.sonar_tracker_kernels`):
+
+1. Map subtraction: each transducer's rays are cast against the known walls alone (the same
+   rays the sonar casts, nearest return), and a reading is a robot echo when it is shorter than
+   that by a range-dependent margin.
+2. Ring-adjacent echoes whose echo points are close form a cluster; its measurement is the
+   echo centroid pushed along the mean beam direction by the measured median depth of a
+   Pioneer's centre of rotation behind the struck face.
+3. A constant-velocity Kalman filter per track (world frame), with anisotropic measurement
+   noise (small along the beam; across the beam the footprint's width, plus range times the
+   cone's half-width for ``cone``), greedy Mahalanobis pairing, M-of-N confirmation.
+4. Negative information: a beam that crosses a track's core disc (the footprint's inscribed
+   disc, which any beam through it must echo off) yet reads longer contradicts the track. An
+   unpaired track contradicted on consecutive steps is deleted (ghosts die); a paired one is
+   pushed out of the free beam by a one-dimensional update, which sharpens its lateral
+   position where the beams are sparse.
+5. Confirmed tracks are reported with the robot radius inflated by their position standard
+   deviation (largest axis, capped).
+
+Deterministic (no random draws). Own velocity and turn rate are accepted for interface
+stability but not needed: with the exact own pose every step, tracking in the world frame
+needs no ego-motion compensation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from corca_env.config import SonarConfig, TrackerConfig
+from corca_env.sensors import sonar_tracker_kernels as kernels
+from corca_env.sensors.sonar import HEADINGS_DEG, MOUNTS_BODY_M, NUM_TRANSDUCERS, ray_pattern
+
+
+def inscribed_radius(corners_body: np.ndarray) -> float:
+    """Radius of the largest disc about the centre of rotation inside the footprint box."""
+    xs, ys = corners_body[:, 0], corners_body[:, 1]
+    return float(min(-xs.min(), xs.max(), -ys.min(), ys.max()))
+
+
+class SonarTracker:
+    """Per-robot, stateful estimator of the neighbour table from each robot's own sonar.
+
+    The state is batched over robots, but row ``i`` depends only on robot ``i``'s inputs.
+
+    Args:
+        tracker: Estimator parameters.
+        sonar: The sonar model the readings come from (rays, range limit, noise, dropout).
+        radius_m: Bounding-disc radius of every robot (reported radius before inflation).
+        corners_body: ``(4, 2)`` footprint corners in the body frame.
+        walls: ``(W, 2, 2)`` known wall segments.
+        num_robots: Number of robots ``N``.
+        dt_s: Control step between updates.
+    """
+
+    def __init__(
+        self,
+        tracker: TrackerConfig,
+        sonar: SonarConfig,
+        radius_m: float,
+        corners_body: np.ndarray,
+        walls: np.ndarray,
+        num_robots: int,
+        dt_s: float,
+    ) -> None:
+        self.tracker = tracker
+        self.sonar = sonar
+        self.num_robots = num_robots
+        mounts, angles = ray_pattern(sonar)
+        self._ray_mounts = np.ascontiguousarray(mounts, dtype=np.float64)
+        self._ray_angles = np.ascontiguousarray(angles, dtype=np.float64)
+        self._axis_mounts = np.ascontiguousarray(MOUNTS_BODY_M, dtype=np.float64)
+        self._axis_angles = np.radians(HEADINGS_DEG)
+        self._walls = np.ascontiguousarray(np.asarray(walls, dtype=np.float64).reshape(-1, 4))
+        core = max(inscribed_radius(np.asarray(corners_body)) - tracker.negative_core_shrink_m, 0.0)
+        cone_half = math.radians(sonar.cone_fov_deg) / 2 if sonar.model == "cone" else 0.0
+        noise = sonar.noise_std_m
+        prm = np.zeros(kernels.NUM_PARAMS)
+        prm[kernels.P_DT] = dt_s
+        prm[kernels.P_RANGE_MAX] = sonar.range_max_m
+        prm[kernels.P_MARGIN] = tracker.wall_margin_m + 3.0 * noise
+        prm[kernels.P_MARGIN_PER_M] = tracker.wall_margin_per_m
+        prm[kernels.P_CLUSTER_GAP] = tracker.cluster_gap_m
+        prm[kernels.P_OFFSET] = tracker.center_offset_m
+        prm[kernels.P_SIGMA_ALONG] = tracker.sigma_along_m
+        prm[kernels.P_SIGMA_ACROSS] = tracker.sigma_across_m
+        prm[kernels.P_CONE_ACROSS] = tracker.cone_across_gain * math.tan(cone_half)
+        prm[kernels.P_ACCEL_VAR] = tracker.accel_std_mps2**2
+        prm[kernels.P_INIT_SPEED_VAR] = tracker.init_speed_std_mps**2
+        prm[kernels.P_GATE_CHI2] = tracker.gate_chi2
+        prm[kernels.P_GATE_MAX] = tracker.gate_max_m
+        prm[kernels.P_SPAWN_EXCL] = tracker.spawn_exclusion_m
+        prm[kernels.P_CONFIRM_HITS] = tracker.confirm_hits
+        prm[kernels.P_CONFIRM_WINDOW] = tracker.confirm_window
+        prm[kernels.P_TENT_MISS] = tracker.tentative_max_miss_steps
+        prm[kernels.P_COAST] = tracker.coast_max_steps
+        prm[kernels.P_MAX_STD] = tracker.max_position_std_m
+        prm[kernels.P_CORE] = core
+        prm[kernels.P_NEG_MARGIN] = tracker.negative_margin_m + 3.0 * noise
+        prm[kernels.P_PUSH_VAR] = tracker.push_std_m**2
+        prm[kernels.P_NEG_KILL] = tracker.negative_kill_steps
+        prm[kernels.P_MERGE] = tracker.merge_m
+        prm[kernels.P_MAX_SPEED] = tracker.max_speed_mps
+        prm[kernels.P_RADIUS] = radius_m
+        prm[kernels.P_RADIUS_GAIN] = tracker.radius_std_gain
+        prm[kernels.P_RADIUS_CAP] = tracker.radius_inflation_max_m
+        prm[kernels.P_MAX_RANGE_INFO] = 1.0 if sonar.dropout_prob == 0 else 0.0
+        prm[kernels.P_NOISE_VAR] = noise * noise
+        self._params = prm
+        slots = tracker.max_tracks
+        self._x = np.zeros((num_robots, slots, 4))
+        self._p = np.zeros((num_robots, slots, 4, 4))
+        self._status = np.zeros((num_robots, slots), dtype=np.int64)
+        self._history = np.zeros((num_robots, slots), dtype=np.int64)
+        self._since = np.zeros((num_robots, slots), dtype=np.int64)
+        self._negative = np.zeros((num_robots, slots), dtype=np.int64)
+        self._age = np.zeros((num_robots, slots), dtype=np.int64)
+
+    def reset(self) -> None:
+        """Forget every track (a new episode)."""
+        self._status[:] = kernels.FREE
+
+    def update(
+        self,
+        sonar_ranges_m: np.ndarray,
+        poses: np.ndarray,
+        velocities: np.ndarray,
+        active: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Fold in one step of readings; return the perceived neighbours.
+
+        Args:
+            sonar_ranges_m: ``(N, 16)`` each robot's readings, ring order.
+            poses: ``(N, 3)`` each robot's own pose ``(x, y, heading)``.
+            velocities: ``(N, 2)`` own velocities (unused, see the module docstring).
+            active: ``(N,)`` robots that take part; inactive robots' tracks are dropped.
+
+        Returns:
+            ``(table, counts)``: ``(N, K, 5)`` rows ``(rel_px, rel_py, vx, vy, radius)`` of the
+            confirmed tracks, world frame, nearest first, zero past ``counts`` (``K`` the largest
+            count, at least 1); ``counts`` ``(N,)``.
+        """
+        n = self.num_robots
+        ranges = np.ascontiguousarray(sonar_ranges_m, dtype=np.float64)
+        pose_rows = np.ascontiguousarray(poses, dtype=np.float64)
+        if ranges.shape != (n, NUM_TRANSDUCERS) or pose_rows.shape != (n, 3):
+            raise ValueError(
+                f"expected sonar ranges ({n}, {NUM_TRANSDUCERS}) and poses ({n}, 3), got "
+                f"{ranges.shape} and {pose_rows.shape}"
+            )
+        del velocities
+        table, counts = kernels.tracker_step(
+            ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._ray_mounts,
+            self._ray_angles, self._axis_mounts, self._axis_angles, self._walls, self._params,
+            self._x, self._p, self._status, self._history, self._since, self._negative,
+            self._age,
+        )  # fmt: skip
+        width = max(int(counts.max()), 1) if n else 1
+        return table[:, :width].copy(), counts

@@ -1,0 +1,447 @@
+"""Compiled body of :class:`corca_env.sensors.sonar_tracker.SonarTracker`: one call per step.
+
+Everything a step does (map subtraction, clustering, prediction, pairing, filter updates,
+negative information, track upkeep and the output table) runs in :func:`tracker_step`, so the
+whole estimator costs one numba dispatch. Robot ``i``'s part reads only row ``i`` of the inputs
+and writes only row ``i`` of the state.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from corca_env.geometry import ray_segment_hit
+
+# indices into the packed parameter vector (built by SonarTracker from TrackerConfig)
+P_DT = 0
+P_RANGE_MAX = 1
+P_MARGIN = 2
+P_MARGIN_PER_M = 3
+P_CLUSTER_GAP = 4
+P_OFFSET = 5
+P_SIGMA_ALONG = 6
+P_SIGMA_ACROSS = 7
+P_CONE_ACROSS = 8
+P_ACCEL_VAR = 9
+P_INIT_SPEED_VAR = 10
+P_GATE_CHI2 = 11
+P_GATE_MAX = 12
+P_SPAWN_EXCL = 13
+P_CONFIRM_HITS = 14
+P_CONFIRM_WINDOW = 15
+P_TENT_MISS = 16
+P_COAST = 17
+P_MAX_STD = 18
+P_CORE = 19
+P_NEG_MARGIN = 20
+P_PUSH_VAR = 21
+P_NEG_KILL = 22
+P_MERGE = 23
+P_MAX_SPEED = 24
+P_RADIUS = 25
+P_RADIUS_GAIN = 26
+P_RADIUS_CAP = 27
+P_MAX_RANGE_INFO = 28
+P_NOISE_VAR = 29
+NUM_PARAMS = 30
+
+FREE, TENTATIVE, CONFIRMED = 0, 1, 2
+
+
+@numba.njit(cache=True)
+def _predict(x: np.ndarray, p: np.ndarray, dt: float, accel_var: float) -> None:
+    """Constant-velocity prediction of one track in place (white-acceleration noise)."""
+    x[0] += dt * x[2]
+    x[1] += dt * x[3]
+    for r in range(2):  # F P
+        for c in range(4):
+            p[r, c] += dt * p[r + 2, c]
+    for r in range(4):  # (F P) F^T
+        for c in range(2):
+            p[r, c] += dt * p[r, c + 2]
+    q11, q12, q22 = accel_var * dt**4 / 4, accel_var * dt**3 / 2, accel_var * dt * dt
+    for a in range(2):
+        p[a, a] += q11
+        p[a, a + 2] += q12
+        p[a + 2, a] += q12
+        p[a + 2, a + 2] += q22
+
+
+@numba.njit(cache=True)
+def _mahalanobis(
+    x: np.ndarray, p: np.ndarray, zx: float, zy: float, r00: float, r01: float, r11: float
+) -> float:
+    """Squared Mahalanobis distance of a position measurement from a track."""
+    s00, s01, s11 = p[0, 0] + r00, p[0, 1] + r01, p[1, 1] + r11
+    det = s00 * s11 - s01 * s01
+    yx, yy = zx - x[0], zy - x[1]
+    return (s11 * yx * yx - 2 * s01 * yx * yy + s00 * yy * yy) / det
+
+
+@numba.njit(cache=True)
+def _update_position(
+    x: np.ndarray, p: np.ndarray, zx: float, zy: float, r00: float, r01: float, r11: float
+) -> None:
+    """Kalman update of one track with a 2-D position measurement of covariance ``r``."""
+    s00, s01, s11 = p[0, 0] + r00, p[0, 1] + r01, p[1, 1] + r11
+    det = s00 * s11 - s01 * s01
+    i00, i01, i11 = s11 / det, -s01 / det, s00 / det
+    yx, yy = zx - x[0], zy - x[1]
+    gain = np.empty((4, 2))
+    for r in range(4):
+        gain[r, 0] = p[r, 0] * i00 + p[r, 1] * i01
+        gain[r, 1] = p[r, 0] * i01 + p[r, 1] * i11
+    for r in range(4):
+        x[r] += gain[r, 0] * yx + gain[r, 1] * yy
+    top = p[:2, :].copy()
+    for r in range(4):
+        for c in range(4):
+            p[r, c] -= gain[r, 0] * top[0, c] + gain[r, 1] * top[1, c]
+    _symmetrize(p)
+
+
+@numba.njit(cache=True)
+def _update_line(
+    x: np.ndarray, p: np.ndarray, nx: float, ny: float, z: float, var: float
+) -> None:
+    """Kalman update with the scalar measurement ``n . position = z`` of variance ``var``."""
+    hp = np.empty(4)
+    for c in range(4):
+        hp[c] = nx * p[0, c] + ny * p[1, c]
+    s = nx * hp[0] + ny * hp[1] + var
+    y = z - (nx * x[0] + ny * x[1])
+    for r in range(4):
+        x[r] += hp[r] / s * y
+    for r in range(4):
+        for c in range(4):
+            p[r, c] -= hp[r] * hp[c] / s
+    _symmetrize(p)
+
+
+@numba.njit(cache=True)
+def _symmetrize(p: np.ndarray) -> None:
+    for r in range(4):
+        for c in range(r + 1, 4):
+            m = 0.5 * (p[r, c] + p[c, r])
+            p[r, c] = m
+            p[c, r] = m
+
+
+@numba.njit(cache=True)
+def _position_std(p: np.ndarray) -> float:
+    """Square root of the largest eigenvalue of the position covariance."""
+    a, b, d = p[0, 0], p[0, 1], p[1, 1]
+    half_tr = 0.5 * (a + d)
+    disc = math.sqrt(max(0.25 * (a - d) ** 2 + b * b, 0.0))
+    return math.sqrt(max(half_tr + disc, 0.0))
+
+
+@numba.njit(cache=True)
+def _popcount(bits: int, window: int) -> int:
+    count = 0
+    for k in range(window):
+        count += (bits >> k) & 1
+    return count
+
+
+@numba.njit(cache=True)
+def tracker_step(
+    ranges: np.ndarray,
+    poses: np.ndarray,
+    active: np.ndarray,
+    ray_mounts: np.ndarray,
+    ray_angles: np.ndarray,
+    axis_mounts: np.ndarray,
+    axis_angles: np.ndarray,
+    walls: np.ndarray,
+    prm: np.ndarray,
+    state_x: np.ndarray,
+    state_p: np.ndarray,
+    status: np.ndarray,
+    history: np.ndarray,
+    since: np.ndarray,
+    negative: np.ndarray,
+    age: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Advance every robot's tracks by one step and return the neighbour table.
+
+    Args:
+        ranges: ``(N, B)`` sonar readings.
+        poses: ``(N, 3)`` own poses ``(x, y, heading)``.
+        active: ``(N,)`` robots that sense this step (the others' tracks are cleared).
+        ray_mounts: ``(B * k, 2)`` body-frame ray origins, transducer-major.
+        ray_angles: ``(B * k,)`` body-frame ray directions.
+        axis_mounts: ``(B, 2)`` transducer positions.
+        axis_angles: ``(B,)`` transducer headings.
+        walls: ``(W, 4)`` known wall segments.
+        prm: Packed parameters (``P_*`` indices).
+        state_x: ``(N, T, 4)`` track states ``(px, py, vx, vy)``, world frame (in place).
+        state_p: ``(N, T, 4, 4)`` covariances (in place).
+        status: ``(N, T)`` ``FREE``, ``TENTATIVE`` or ``CONFIRMED`` (in place).
+        history: ``(N, T)`` paired-step bit mask, newest in bit 0 (in place).
+        since: ``(N, T)`` steps since last paired (in place).
+        negative: ``(N, T)`` consecutive contradicted unpaired steps (in place).
+        age: ``(N, T)`` steps since birth (in place).
+
+    Returns:
+        ``(table (N, T, 5), counts (N,))``: confirmed tracks, nearest first.
+    """
+    n, beams = ranges.shape
+    slots = state_x.shape[1]
+    rays = ray_angles.shape[0]
+    per = rays // beams
+    dt, range_max = prm[P_DT], prm[P_RANGE_MAX]
+    core = prm[P_CORE]
+    window = int(prm[P_CONFIRM_WINDOW])
+    table = np.zeros((n, slots, 5))
+    counts = np.zeros(n, dtype=np.int64)
+    ox, oy, dx, dy = np.empty(rays), np.empty(rays), np.empty(rays), np.empty(rays)
+    expected = np.empty(beams)
+    echo = np.zeros(beams, dtype=np.bool_)
+    ex, ey = np.empty(beams), np.empty(beams)
+    ux, uy = np.empty(beams), np.empty(beams)
+    cz = np.empty((beams, 2))
+    cr = np.empty((beams, 3))
+    cluster_of = np.empty(beams, dtype=np.int64)
+    paired_cluster = np.empty(beams, dtype=np.int64)
+    paired = np.empty(slots, dtype=np.bool_)
+    order = np.empty(slots, dtype=np.int64)
+    dist = np.empty(slots)
+    for i in range(n):
+        if not active[i]:
+            status[i, :] = FREE
+            continue
+        c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
+        # ---- map subtraction: the walls' reading of every transducer, echoes nearer than it
+        for r in range(rays):
+            ox[r] = poses[i, 0] + c * ray_mounts[r, 0] - s * ray_mounts[r, 1]
+            oy[r] = poses[i, 1] + s * ray_mounts[r, 0] + c * ray_mounts[r, 1]
+            dx[r] = math.cos(poses[i, 2] + ray_angles[r])
+            dy[r] = math.sin(poses[i, 2] + ray_angles[r])
+        for b in range(beams):
+            best = range_max
+            for r in range(b * per, (b + 1) * per):
+                hit = range_max
+                for w in range(walls.shape[0]):
+                    hit = ray_segment_hit(ox[r], oy[r], dx[r], dy[r], walls[w], hit)
+                best = min(best, hit)
+            expected[b] = best
+            reading = ranges[i, b]
+            margin = prm[P_MARGIN] + prm[P_MARGIN_PER_M] * reading
+            echo[b] = reading < range_max - 1e-9 and reading < best - margin
+            mx = poses[i, 0] + c * axis_mounts[b, 0] - s * axis_mounts[b, 1]
+            my = poses[i, 1] + s * axis_mounts[b, 0] + c * axis_mounts[b, 1]
+            ux[b] = math.cos(poses[i, 2] + axis_angles[b])
+            uy[b] = math.sin(poses[i, 2] + axis_angles[b])
+            ex[b] = mx + reading * ux[b]
+            ey[b] = my + reading * uy[b]
+        # ---- clusters of ring-adjacent echoes with close echo points
+        start = -1
+        for b in range(beams):
+            prev = (b - 1) % beams
+            linked = echo[prev] and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[
+                P_CLUSTER_GAP
+            ]
+            if echo[b] and not linked:
+                start = b
+                break
+        clusters = 0
+        if start < 0 and echo[0]:
+            start = 0  # every beam echoes and all are linked: one ring-wide cluster
+        if start >= 0:
+            for k in range(beams):
+                b = (start + k) % beams
+                cluster_of[b] = -1
+                if not echo[b]:
+                    continue
+                prev = (b - 1) % beams
+                if (
+                    k > 0
+                    and echo[prev]
+                    and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[P_CLUSTER_GAP]
+                ):
+                    cluster_of[b] = cluster_of[prev]
+                else:
+                    cluster_of[b] = clusters
+                    clusters += 1
+        for k in range(clusters):
+            sx = sy = sux = suy = sr = 0.0
+            members = 0
+            for b in range(beams):
+                if echo[b] and cluster_of[b] == k:
+                    sx += ex[b]
+                    sy += ey[b]
+                    sux += ux[b]
+                    suy += uy[b]
+                    sr += ranges[i, b]
+                    members += 1
+            norm = math.hypot(sux, suy)
+            ax, ay = sux / norm, suy / norm
+            cz[k, 0] = sx / members + prm[P_OFFSET] * ax
+            cz[k, 1] = sy / members + prm[P_OFFSET] * ay
+            mean_range = sr / members
+            along_var = prm[P_SIGMA_ALONG] ** 2 + prm[P_NOISE_VAR]
+            across = prm[P_SIGMA_ACROSS] / math.sqrt(members) + prm[P_CONE_ACROSS] * mean_range
+            across_var = across * across
+            cr[k, 0] = along_var * ax * ax + across_var * ay * ay
+            cr[k, 1] = (along_var - across_var) * ax * ay
+            cr[k, 2] = along_var * ay * ay + across_var * ax * ax
+        # ---- predict, then pair clusters with tracks greedily by Mahalanobis distance
+        for t in range(slots):
+            paired[t] = False
+            if status[i, t] != FREE:
+                _predict(state_x[i, t], state_p[i, t], dt, prm[P_ACCEL_VAR])
+        for k in range(clusters):
+            paired_cluster[k] = -1
+        while True:
+            best_d2, best_t, best_k = prm[P_GATE_CHI2], -1, -1
+            for t in range(slots):
+                if status[i, t] == FREE or paired[t]:
+                    continue
+                for k in range(clusters):
+                    if paired_cluster[k] >= 0:
+                        continue
+                    gx, gy = cz[k, 0] - state_x[i, t, 0], cz[k, 1] - state_x[i, t, 1]
+                    if gx * gx + gy * gy > prm[P_GATE_MAX] ** 2:
+                        continue
+                    d2 = _mahalanobis(
+                        state_x[i, t], state_p[i, t], cz[k, 0], cz[k, 1], cr[k, 0], cr[k, 1],
+                        cr[k, 2],
+                    )  # fmt: skip
+                    if d2 < best_d2:
+                        best_d2, best_t, best_k = d2, t, k
+            if best_t < 0:
+                break
+            paired[best_t] = True
+            paired_cluster[best_k] = best_t
+            _update_position(
+                state_x[i, best_t], state_p[i, best_t], cz[best_k, 0], cz[best_k, 1],
+                cr[best_k, 0], cr[best_k, 1], cr[best_k, 2],
+            )  # fmt: skip
+        # ---- negative information: a beam through a track's core that reads longer
+        for t in range(slots):
+            if status[i, t] == FREE:
+                continue
+            contradicted = False
+            for r in range(rays):
+                reading = ranges[i, r // per]
+                if reading >= range_max - 1e-9 and prm[P_MAX_RANGE_INFO] == 0.0:
+                    continue  # with dropout a max-range reading proves nothing
+                qx, qy = state_x[i, t, 0] - ox[r], state_x[i, t, 1] - oy[r]
+                along = qx * dx[r] + qy * dy[r]
+                lateral = qx * dy[r] - qy * dx[r]
+                if along <= 0.0 or abs(lateral) >= core:
+                    continue
+                entry = along - math.sqrt(core * core - lateral * lateral)
+                if entry >= reading - prm[P_NEG_MARGIN]:
+                    continue
+                contradicted = True
+                if paired[t]:  # push the disc out of the free beam
+                    sign = 1.0 if lateral >= 0.0 else -1.0
+                    nx, ny = sign * dy[r], -sign * dx[r]
+                    _update_line(
+                        state_x[i, t], state_p[i, t], nx, ny, ox[r] * nx + oy[r] * ny + core,
+                        prm[P_PUSH_VAR],
+                    )  # fmt: skip
+            if paired[t]:
+                negative[i, t] = 0
+            elif contradicted:
+                negative[i, t] += 1
+            else:
+                negative[i, t] = 0
+        # ---- upkeep: histories, confirmation, deletion
+        for t in range(slots):
+            if status[i, t] == FREE:
+                continue
+            age[i, t] += 1
+            history[i, t] = (history[i, t] << 1) | (1 if paired[t] else 0)
+            since[i, t] = 0 if paired[t] else since[i, t] + 1
+            speed = math.hypot(state_x[i, t, 2], state_x[i, t, 3])
+            if speed > prm[P_MAX_SPEED]:
+                state_x[i, t, 2] *= prm[P_MAX_SPEED] / speed
+                state_x[i, t, 3] *= prm[P_MAX_SPEED] / speed
+            if status[i, t] == TENTATIVE:
+                if negative[i, t] > 0 or since[i, t] > prm[P_TENT_MISS]:
+                    status[i, t] = FREE
+                    continue
+                if _popcount(history[i, t], window) >= prm[P_CONFIRM_HITS]:
+                    status[i, t] = CONFIRMED
+            elif (
+                negative[i, t] >= prm[P_NEG_KILL]
+                or since[i, t] > prm[P_COAST]
+                or _position_std(state_p[i, t]) > prm[P_MAX_STD]
+            ):
+                status[i, t] = FREE
+                continue
+            ddx, ddy = state_x[i, t, 0] - poses[i, 0], state_x[i, t, 1] - poses[i, 1]
+            if ddx * ddx + ddy * ddy < core * core:
+                status[i, t] = FREE  # inside the own footprint: impossible
+        for t in range(slots):  # merge duplicates: keep the confirmed, then the older
+            if status[i, t] == FREE:
+                continue
+            for u in range(t + 1, slots):
+                if status[i, u] == FREE:
+                    continue
+                gx, gy = state_x[i, t, 0] - state_x[i, u, 0], state_x[i, t, 1] - state_x[i, u, 1]
+                if gx * gx + gy * gy >= prm[P_MERGE] ** 2:
+                    continue
+                keep_t = status[i, t] > status[i, u] or (
+                    status[i, t] == status[i, u] and age[i, t] >= age[i, u]
+                )
+                status[i, u if keep_t else t] = FREE
+                if not keep_t:
+                    break
+        # ---- births from unpaired clusters away from every track
+        for k in range(clusters):
+            if paired_cluster[k] >= 0:
+                continue
+            near = False
+            for t in range(slots):
+                if status[i, t] == FREE:
+                    continue
+                gx, gy = cz[k, 0] - state_x[i, t, 0], cz[k, 1] - state_x[i, t, 1]
+                if gx * gx + gy * gy < prm[P_SPAWN_EXCL] ** 2:
+                    near = True
+                    break
+            if near:
+                continue
+            for t in range(slots):
+                if status[i, t] == FREE:
+                    status[i, t] = TENTATIVE
+                    state_x[i, t, 0], state_x[i, t, 1] = cz[k, 0], cz[k, 1]
+                    state_x[i, t, 2] = state_x[i, t, 3] = 0.0
+                    state_p[i, t, :, :] = 0.0
+                    state_p[i, t, 0, 0], state_p[i, t, 0, 1] = cr[k, 0], cr[k, 1]
+                    state_p[i, t, 1, 0], state_p[i, t, 1, 1] = cr[k, 1], cr[k, 2]
+                    state_p[i, t, 2, 2] = state_p[i, t, 3, 3] = prm[P_INIT_SPEED_VAR]
+                    history[i, t], since[i, t], negative[i, t], age[i, t] = 1, 0, 0, 0
+                    if prm[P_CONFIRM_HITS] <= 1:
+                        status[i, t] = CONFIRMED
+                    break
+        # ---- output: confirmed tracks, nearest first
+        k = 0
+        for t in range(slots):
+            if status[i, t] != CONFIRMED:
+                continue
+            d = math.hypot(state_x[i, t, 0] - poses[i, 0], state_x[i, t, 1] - poses[i, 1])
+            slot = k
+            while slot > 0 and dist[slot - 1] > d:
+                dist[slot] = dist[slot - 1]
+                order[slot] = order[slot - 1]
+                slot -= 1
+            dist[slot] = d
+            order[slot] = t
+            k += 1
+        counts[i] = k
+        for slot in range(k):
+            t = order[slot]
+            table[i, slot, 0] = state_x[i, t, 0] - poses[i, 0]
+            table[i, slot, 1] = state_x[i, t, 1] - poses[i, 1]
+            table[i, slot, 2] = state_x[i, t, 2]
+            table[i, slot, 3] = state_x[i, t, 3]
+            inflation = prm[P_RADIUS_GAIN] * _position_std(state_p[i, t])
+            table[i, slot, 4] = prm[P_RADIUS] + min(inflation, prm[P_RADIUS_CAP])
+    return table, counts
