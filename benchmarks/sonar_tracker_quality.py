@@ -45,6 +45,7 @@ def run_episode(
     """One episode; scores the tracker into ``quality``; returns the episode summary."""
     env = corca_env.parallel_env(scenario, sonar=VARIANTS[variant], duration_s=duration_s)
     env.reset(seed=seed)
+    quality.reset_walls(env.spec.walls)
     config = env.config
     tracker = SonarTracker(
         config.perception.tracker, config.sonar, config.robot.radius_m,
@@ -81,7 +82,7 @@ def main() -> None:
     parser.add_argument("--closed-loop", action="store_true")
     args = parser.parse_args()
     header = (
-        f"{'scenario':<19} {'sonar':<11} {'recall':>6} {'pos_med':>7} {'pos_p90':>7} "
+        f"{'scenario':<19} {'sonar':<11} {'recall':>6} {'rec_all':>7} {'pos_med':>7} {'pos_p90':>7} "
         f"{'vel_med':>7} {'vel_p90':>7} {'ghosts':>6}"
     )
     if args.closed_loop:
@@ -106,6 +107,7 @@ def main() -> None:
                 s = quality.summary()
                 line = (
                     f"{scenario:<19} {variant:<11} {s['recall_2p5m']:6.3f} "
+                    f"{s['recall_2p5m_all']:7.3f} "
                     f"{s['position_error_median_m']:7.3f} {s['position_error_p90_m']:7.3f} "
                     f"{s['velocity_error_median_mps']:7.3f} {s['velocity_error_p90_mps']:7.3f} "
                     f"{s['ghosts_per_robot_step']:6.3f}"

@@ -175,6 +175,9 @@ class TrackerConfig:
         confirm_window: ... among its last ``confirm_window`` steps.
         tentative_max_miss_steps: A tentative track unpaired for more steps is deleted.
         coast_max_steps: A confirmed track unpaired for more steps is deleted (beam gaps).
+        coast_speed_decay_s: While a track coasts its velocity relaxes to rest with this time
+            constant (robots that vanish into a beam gap or behind another mostly stop).
+        coast_accel_std_mps2: Process noise while coasting (the memory's drift).
         max_position_std_m: A track whose position standard deviation exceeds this is deleted.
         negative_core_shrink_m: Negative information uses a disc of the footprint's inscribed
             radius (about the centre of rotation) less this: any beam through it must echo.
@@ -207,6 +210,8 @@ class TrackerConfig:
     confirm_window: int = 5
     tentative_max_miss_steps: int = 2
     coast_max_steps: int = 20
+    coast_speed_decay_s: float = 2.0
+    coast_accel_std_mps2: float = 0.2
     max_position_std_m: float = 0.6
     negative_core_shrink_m: float = 0.05
     negative_margin_m: float = 0.1
@@ -222,7 +227,8 @@ class TrackerConfig:
         require_positive(
             self, prefix, "max_tracks", "cluster_gap_m", "sigma_along_m", "sigma_across_m",
             "accel_std_mps2", "init_speed_std_mps", "gate_chi2", "gate_max_m", "confirm_hits",
-            "confirm_window", "coast_max_steps", "max_position_std_m", "push_std_m",
+            "confirm_window", "coast_max_steps", "coast_speed_decay_s", "coast_accel_std_mps2",
+            "max_position_std_m", "push_std_m",
             "negative_kill_steps", "max_speed_mps",
         )  # fmt: skip
         for name in (

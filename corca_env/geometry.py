@@ -116,3 +116,15 @@ def cast_ring(
                     best = ray_segment_hit(ox, oy, dx, dy, boxes[j, e], best)
             out[i, r] = best
     return out
+
+
+def segments_cross(a: np.ndarray, b: np.ndarray, walls: np.ndarray) -> bool:
+    """Whether the segment ``a``-``b`` properly crosses any of ``walls`` ``(W, 4)``."""
+    if len(walls) == 0:
+        return False
+    px, py, qx, qy = walls[:, 0], walls[:, 1], walls[:, 2], walls[:, 3]
+    d1 = (qx - px) * (a[1] - py) - (qy - py) * (a[0] - px)
+    d2 = (qx - px) * (b[1] - py) - (qy - py) * (b[0] - px)
+    d3 = (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+    d4 = (b[0] - a[0]) * (qy - a[1]) - (b[1] - a[1]) * (qx - a[0])
+    return bool(np.any((d1 * d2 < 0.0) & (d3 * d4 < 0.0)))

@@ -2,13 +2,17 @@
 
 Per robot and step, the estimates are matched to the other active robots greedily, nearest pair
 first, within ``match_m``. Recall counts the true neighbours within ``recall_range_m`` that got a
-match; errors are those of matched pairs (so they are capped by ``match_m``: read them with the
+match, among those in line of sight of the robot's centre (no known wall between the centres; a
+sonar cannot see through walls, exact perception can); ``recall_2p5m_all`` counts every one,
+also those behind walls. Errors are those of matched pairs (so they are capped by ``match_m``: read them with the
 recall and ghost rate beside them); a ghost is an estimate that matched no robot.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from corca_env.geometry import segments_cross
 
 
 def match_step(
@@ -65,19 +69,27 @@ class EstimationQuality:
     """Accumulates recall, matched errors and ghosts over the steps of one or more episodes.
 
     Args:
+        walls: ``(W, 2, 2)`` known walls (for line of sight).
         recall_range_m: True neighbours whose centre is within this distance count for recall.
         match_m: Largest centre distance of a match.
     """
 
-    def __init__(self, recall_range_m: float = 2.5, match_m: float = 0.5) -> None:
+    def __init__(
+        self, walls: np.ndarray | None = None, recall_range_m: float = 2.5, match_m: float = 0.5
+    ) -> None:
+        self.walls = np.zeros((0, 4)) if walls is None else np.asarray(walls).reshape(-1, 4)
         self.recall_range_m = recall_range_m
         self.match_m = match_m
-        self._near = 0
-        self._found = 0
+        self._near = self._near_all = 0
+        self._found = self._found_all = 0
         self._ghosts = 0
         self._robot_steps = 0
         self._pos_err: list[np.ndarray] = []
         self._vel_err: list[np.ndarray] = []
+
+    def reset_walls(self, walls: np.ndarray) -> None:
+        """Use another wall map from now on (a new episode's)."""
+        self.walls = np.asarray(walls).reshape(-1, 4)
 
     def update(
         self,
@@ -96,6 +108,11 @@ class EstimationQuality:
             gaps = np.linalg.norm(positions - positions[i], axis=1)
             near = active & (gaps <= self.recall_range_m)
             near[i] = False
+            self._near_all += int(near.sum())
+            self._found_all += int(near[pairs[:, 1]].sum())
+            for j in np.flatnonzero(near):
+                if segments_cross(positions[i], positions[j], self.walls):
+                    near[j] = False
             self._near += int(near.sum())
             self._found += int(near[pairs[:, 1]].sum())
             self._ghosts += int(counts[i]) - len(pairs)
@@ -112,6 +129,7 @@ class EstimationQuality:
 
         return {
             "recall_2p5m": self._found / self._near if self._near else float("nan"),
+            "recall_2p5m_all": self._found_all / self._near_all if self._near_all else float("nan"),
             "position_error_median_m": pct(pos, 50),
             "position_error_p90_m": pct(pos, 90),
             "velocity_error_median_mps": pct(vel, 50),

@@ -114,6 +114,8 @@ class SonarTracker:
         prm[kernels.P_RADIUS_CAP] = tracker.radius_inflation_max_m
         prm[kernels.P_MAX_RANGE_INFO] = 1.0 if sonar.dropout_prob == 0 else 0.0
         prm[kernels.P_NOISE_VAR] = noise * noise
+        prm[kernels.P_COAST_DECAY] = math.exp(-dt_s / tracker.coast_speed_decay_s)
+        prm[kernels.P_COAST_ACCEL_VAR] = tracker.coast_accel_std_mps2**2
         self._params = prm
         slots = tracker.max_tracks
         self._x = np.zeros((num_robots, slots, 4))

@@ -46,22 +46,35 @@ P_RADIUS_GAIN = 26
 P_RADIUS_CAP = 27
 P_MAX_RANGE_INFO = 28
 P_NOISE_VAR = 29
-NUM_PARAMS = 30
+P_COAST_DECAY = 30
+P_COAST_ACCEL_VAR = 31
+NUM_PARAMS = 32
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
 
 @numba.njit(cache=True)
-def _predict(x: np.ndarray, p: np.ndarray, dt: float, accel_var: float) -> None:
-    """Constant-velocity prediction of one track in place (white-acceleration noise)."""
+def _predict(x: np.ndarray, p: np.ndarray, dt: float, accel_var: float, decay: float) -> None:
+    """Prediction of one track in place: position += dt * velocity, velocity *= ``decay``.
+
+    ``decay`` 1 is the constant-velocity model; below 1 the velocity relaxes towards rest (used
+    while a track coasts unseen: robots here often stop, and it bounds the drift of a memory).
+    """
     x[0] += dt * x[2]
     x[1] += dt * x[3]
+    x[2] *= decay
+    x[3] *= decay
     for r in range(2):  # F P
         for c in range(4):
             p[r, c] += dt * p[r + 2, c]
+    for c in range(4):
+        p[2, c] *= decay
+        p[3, c] *= decay
     for r in range(4):  # (F P) F^T
         for c in range(2):
             p[r, c] += dt * p[r, c + 2]
+        p[r, 2] *= decay
+        p[r, 3] *= decay
     q11, q12, q22 = accel_var * dt**4 / 4, accel_var * dt**3 / 2, accel_var * dt * dt
     for a in range(2):
         p[a, a] += q11
@@ -293,7 +306,13 @@ def tracker_step(
         for t in range(slots):
             paired[t] = False
             if status[i, t] != FREE:
-                _predict(state_x[i, t], state_p[i, t], dt, prm[P_ACCEL_VAR])
+                if since[i, t] == 0:
+                    _predict(state_x[i, t], state_p[i, t], dt, prm[P_ACCEL_VAR], 1.0)
+                else:
+                    _predict(
+                        state_x[i, t], state_p[i, t], dt, prm[P_COAST_ACCEL_VAR],
+                        prm[P_COAST_DECAY],
+                    )  # fmt: skip
         for k in range(clusters):
             paired_cluster[k] = -1
         while True:
