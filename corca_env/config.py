@@ -156,7 +156,10 @@ class TrackerConfig:
             walls predict by more than this plus ``wall_margin_per_m`` per metre of range plus
             three sonar noise standard deviations.
         wall_margin_per_m: Range-proportional part of the wall margin.
-        cluster_gap_m: Echo points of ring-adjacent beams closer than this form one cluster.
+        cluster_gap_m: Echo points of ring-adjacent beams closer than this form one cluster
+            (of the echoes that no track claimed) ...
+        cluster_width_m: ... as long as it stays narrower than this (a footprint's diagonal
+            is 0.80 m), so that a clump of robots splits into several.
         center_offset_m: The disc centre is placed this far behind a cluster's echo centroid,
             along the beam: the measured median depth of a Pioneer's centre of rotation behind
             the point a beam hits.
@@ -197,6 +200,7 @@ class TrackerConfig:
     wall_margin_m: float = 0.1
     wall_margin_per_m: float = 0.02
     cluster_gap_m: float = 0.5
+    cluster_width_m: float = 0.7
     center_offset_m: float = 0.24
     sigma_along_m: float = 0.1
     sigma_across_m: float = 0.18
@@ -225,7 +229,7 @@ class TrackerConfig:
     def __post_init__(self) -> None:
         prefix = "perception.tracker."
         require_positive(
-            self, prefix, "max_tracks", "cluster_gap_m", "sigma_along_m", "sigma_across_m",
+            self, prefix, "max_tracks", "cluster_gap_m", "cluster_width_m", "sigma_along_m", "sigma_across_m",
             "accel_std_mps2", "init_speed_std_mps", "gate_chi2", "gate_max_m", "confirm_hits",
             "confirm_window", "coast_max_steps", "coast_speed_decay_s", "coast_accel_std_mps2",
             "max_position_std_m", "push_std_m",
@@ -238,9 +242,7 @@ class TrackerConfig:
         ):  # fmt: skip
             value = getattr(self, name)
             require(value >= 0, f"{prefix}{name}", value, "a value >= 0")
-        require(
-            self.max_tracks <= 64, f"{prefix}max_tracks", self.max_tracks, "an integer <= 64"
-        )
+        require(self.max_tracks <= 64, f"{prefix}max_tracks", self.max_tracks, "an integer <= 64")
         require(
             self.confirm_window <= 62,
             f"{prefix}confirm_window",

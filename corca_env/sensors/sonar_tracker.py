@@ -89,6 +89,7 @@ class SonarTracker:
         prm[kernels.P_MARGIN] = tracker.wall_margin_m + 3.0 * noise
         prm[kernels.P_MARGIN_PER_M] = tracker.wall_margin_per_m
         prm[kernels.P_CLUSTER_GAP] = tracker.cluster_gap_m
+        prm[kernels.P_CLUSTER_WIDTH] = tracker.cluster_width_m
         prm[kernels.P_OFFSET] = tracker.center_offset_m
         prm[kernels.P_SIGMA_ALONG] = tracker.sigma_along_m
         prm[kernels.P_SIGMA_ACROSS] = tracker.sigma_across_m

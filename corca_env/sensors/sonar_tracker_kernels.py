@@ -48,7 +48,8 @@ P_MAX_RANGE_INFO = 28
 P_NOISE_VAR = 29
 P_COAST_DECAY = 30
 P_COAST_ACCEL_VAR = 31
-NUM_PARAMS = 32
+P_CLUSTER_WIDTH = 32
+NUM_PARAMS = 33
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
@@ -81,6 +82,45 @@ def _predict(x: np.ndarray, p: np.ndarray, dt: float, accel_var: float, decay: f
         p[a, a + 2] += q12
         p[a + 2, a] += q12
         p[a + 2, a + 2] += q22
+
+
+@numba.njit(cache=True)
+def _measurement(
+    ex: np.ndarray,
+    ey: np.ndarray,
+    ux: np.ndarray,
+    uy: np.ndarray,
+    ranges: np.ndarray,
+    member: np.ndarray,
+    prm: np.ndarray,
+) -> tuple[float, float, float, float, float]:
+    """Centre measurement ``(zx, zy, r00, r01, r11)`` of the beams in ``member``.
+
+    The echo centroid pushed along the mean beam direction by the centre offset; covariance
+    ``sigma_along`` along that direction, across it the footprint term over sqrt(beams) plus
+    the cone's lateral ambiguity at the mean range.
+    """
+    sx = sy = sux = suy = sr = 0.0
+    members = 0
+    for b in range(member.shape[0]):
+        if member[b]:
+            sx += ex[b]
+            sy += ey[b]
+            sux += ux[b]
+            suy += uy[b]
+            sr += ranges[b]
+            members += 1
+    norm = max(math.hypot(sux, suy), 1e-12)
+    ax, ay = sux / norm, suy / norm
+    zx = sx / members + prm[P_OFFSET] * ax
+    zy = sy / members + prm[P_OFFSET] * ay
+    along_var = prm[P_SIGMA_ALONG] ** 2 + prm[P_NOISE_VAR]
+    across = prm[P_SIGMA_ACROSS] / math.sqrt(members) + prm[P_CONE_ACROSS] * sr / members
+    across_var = across * across
+    r00 = along_var * ax * ax + across_var * ay * ay
+    r01 = (along_var - across_var) * ax * ay
+    r11 = along_var * ay * ay + across_var * ax * ax
+    return zx, zy, r00, r01, r11
 
 
 @numba.njit(cache=True)
@@ -219,7 +259,9 @@ def tracker_step(
     cz = np.empty((beams, 2))
     cr = np.empty((beams, 3))
     cluster_of = np.empty(beams, dtype=np.int64)
-    paired_cluster = np.empty(beams, dtype=np.int64)
+    owner = np.empty(beams, dtype=np.int64)
+    member = np.zeros(beams, dtype=np.bool_)
+    free_echo = np.zeros(beams, dtype=np.bool_)
     paired = np.empty(slots, dtype=np.bool_)
     order = np.empty(slots, dtype=np.int64)
     dist = np.empty(slots)
@@ -251,58 +293,7 @@ def tracker_step(
             uy[b] = math.sin(poses[i, 2] + axis_angles[b])
             ex[b] = mx + reading * ux[b]
             ey[b] = my + reading * uy[b]
-        # ---- clusters of ring-adjacent echoes with close echo points
-        start = -1
-        for b in range(beams):
-            prev = (b - 1) % beams
-            linked = echo[prev] and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[
-                P_CLUSTER_GAP
-            ]
-            if echo[b] and not linked:
-                start = b
-                break
-        clusters = 0
-        if start < 0 and echo[0]:
-            start = 0  # every beam echoes and all are linked: one ring-wide cluster
-        if start >= 0:
-            for k in range(beams):
-                b = (start + k) % beams
-                cluster_of[b] = -1
-                if not echo[b]:
-                    continue
-                prev = (b - 1) % beams
-                if (
-                    k > 0
-                    and echo[prev]
-                    and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[P_CLUSTER_GAP]
-                ):
-                    cluster_of[b] = cluster_of[prev]
-                else:
-                    cluster_of[b] = clusters
-                    clusters += 1
-        for k in range(clusters):
-            sx = sy = sux = suy = sr = 0.0
-            members = 0
-            for b in range(beams):
-                if echo[b] and cluster_of[b] == k:
-                    sx += ex[b]
-                    sy += ey[b]
-                    sux += ux[b]
-                    suy += uy[b]
-                    sr += ranges[i, b]
-                    members += 1
-            norm = math.hypot(sux, suy)
-            ax, ay = sux / norm, suy / norm
-            cz[k, 0] = sx / members + prm[P_OFFSET] * ax
-            cz[k, 1] = sy / members + prm[P_OFFSET] * ay
-            mean_range = sr / members
-            along_var = prm[P_SIGMA_ALONG] ** 2 + prm[P_NOISE_VAR]
-            across = prm[P_SIGMA_ACROSS] / math.sqrt(members) + prm[P_CONE_ACROSS] * mean_range
-            across_var = across * across
-            cr[k, 0] = along_var * ax * ax + across_var * ay * ay
-            cr[k, 1] = (along_var - across_var) * ax * ay
-            cr[k, 2] = along_var * ay * ay + across_var * ax * ax
-        # ---- predict, then pair clusters with tracks greedily by Mahalanobis distance
+        # ---- predict; each echo beam joins the track it fits best (Mahalanobis, gated)
         for t in range(slots):
             paired[t] = False
             if status[i, t] != FREE:
@@ -313,33 +304,76 @@ def tracker_step(
                         state_x[i, t], state_p[i, t], dt, prm[P_COAST_ACCEL_VAR],
                         prm[P_COAST_DECAY],
                     )  # fmt: skip
-        for k in range(clusters):
-            paired_cluster[k] = -1
-        while True:
-            best_d2, best_t, best_k = prm[P_GATE_CHI2], -1, -1
+        for b in range(beams):
+            owner[b] = -1
+            if not echo[b]:
+                continue
+            member[:] = False
+            member[b] = True
+            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], member, prm)
+            best_d2 = prm[P_GATE_CHI2]
             for t in range(slots):
-                if status[i, t] == FREE or paired[t]:
+                if status[i, t] == FREE:
                     continue
-                for k in range(clusters):
-                    if paired_cluster[k] >= 0:
-                        continue
-                    gx, gy = cz[k, 0] - state_x[i, t, 0], cz[k, 1] - state_x[i, t, 1]
-                    if gx * gx + gy * gy > prm[P_GATE_MAX] ** 2:
-                        continue
-                    d2 = _mahalanobis(
-                        state_x[i, t], state_p[i, t], cz[k, 0], cz[k, 1], cr[k, 0], cr[k, 1],
-                        cr[k, 2],
-                    )  # fmt: skip
-                    if d2 < best_d2:
-                        best_d2, best_t, best_k = d2, t, k
-            if best_t < 0:
+                gx, gy = zx - state_x[i, t, 0], zy - state_x[i, t, 1]
+                if gx * gx + gy * gy > prm[P_GATE_MAX] ** 2:
+                    continue
+                d2 = _mahalanobis(state_x[i, t], state_p[i, t], zx, zy, r00, r01, r11)
+                if d2 < best_d2:
+                    best_d2, owner[b] = d2, t
+        for t in range(slots):  # a track's beams are one measurement: its echo centroid
+            if status[i, t] == FREE:
+                continue
+            any_beam = False
+            for b in range(beams):
+                member[b] = owner[b] == t
+                any_beam = any_beam or member[b]
+            if not any_beam:
+                continue
+            paired[t] = True
+            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], member, prm)
+            _update_position(state_x[i, t], state_p[i, t], zx, zy, r00, r01, r11)
+        # ---- the remaining echoes: clusters of ring-adjacent beams with close echo points,
+        # no wider than a footprint, each a candidate new track
+        for b in range(beams):
+            free_echo[b] = echo[b] and owner[b] < 0
+        start = -1
+        for b in range(beams):
+            prev = (b - 1) % beams
+            linked = free_echo[prev] and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[
+                P_CLUSTER_GAP
+            ]
+            if free_echo[b] and not linked:
+                start = b
                 break
-            paired[best_t] = True
-            paired_cluster[best_k] = best_t
-            _update_position(
-                state_x[i, best_t], state_p[i, best_t], cz[best_k, 0], cz[best_k, 1],
-                cr[best_k, 0], cr[best_k, 1], cr[best_k, 2],
-            )  # fmt: skip
+        clusters = 0
+        if start < 0 and free_echo[0]:
+            start = 0  # every beam echoes and all are linked: one ring-wide cluster
+        first = 0
+        if start >= 0:
+            for k in range(beams):
+                b = (start + k) % beams
+                cluster_of[b] = -1
+                if not free_echo[b]:
+                    continue
+                prev = (b - 1) % beams
+                if (
+                    k > 0
+                    and free_echo[prev]
+                    and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[P_CLUSTER_GAP]
+                    and math.hypot(ex[b] - ex[first], ey[b] - ey[first]) < prm[P_CLUSTER_WIDTH]
+                ):
+                    cluster_of[b] = cluster_of[prev]
+                else:
+                    cluster_of[b] = clusters
+                    first = b
+                    clusters += 1
+        for k in range(clusters):
+            for b in range(beams):
+                member[b] = free_echo[b] and cluster_of[b] == k
+            cz[k, 0], cz[k, 1], cr[k, 0], cr[k, 1], cr[k, 2] = _measurement(
+                ex, ey, ux, uy, ranges[i], member, prm
+            )
         # ---- negative information: a beam through a track's core that reads longer
         for t in range(slots):
             if status[i, t] == FREE:
@@ -415,8 +449,6 @@ def tracker_step(
                     break
         # ---- births from unpaired clusters away from every track
         for k in range(clusters):
-            if paired_cluster[k] >= 0:
-                continue
             near = False
             for t in range(slots):
                 if status[i, t] == FREE:
