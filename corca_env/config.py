@@ -209,7 +209,7 @@ class TrackerConfig:
     init_speed_std_mps: float = 0.5
     gate_chi2: float = 9.21
     gate_max_m: float = 1.0
-    spawn_exclusion_m: float = 0.6
+    spawn_exclusion_m: float = 0.8
     confirm_hits: int = 3
     confirm_window: int = 5
     tentative_max_miss_steps: int = 2
@@ -221,7 +221,7 @@ class TrackerConfig:
     negative_margin_m: float = 0.1
     push_std_m: float = 0.1
     negative_kill_steps: int = 2
-    merge_m: float = 0.35
+    merge_m: float = 0.5
     max_speed_mps: float = 1.0
     radius_std_gain: float = 1.0
     radius_inflation_max_m: float = 0.2

@@ -252,7 +252,6 @@ def tracker_step(
     table = np.zeros((n, slots, 5))
     counts = np.zeros(n, dtype=np.int64)
     ox, oy, dx, dy = np.empty(rays), np.empty(rays), np.empty(rays), np.empty(rays)
-    expected = np.empty(beams)
     echo = np.zeros(beams, dtype=np.bool_)
     ex, ey = np.empty(beams), np.empty(beams)
     ux, uy = np.empty(beams), np.empty(beams)
@@ -277,16 +276,18 @@ def tracker_step(
             dx[r] = math.cos(poses[i, 2] + ray_angles[r])
             dy[r] = math.sin(poses[i, 2] + ray_angles[r])
         for b in range(beams):
-            best = range_max
-            for r in range(b * per, (b + 1) * per):
-                hit = range_max
-                for w in range(walls.shape[0]):
-                    hit = ray_segment_hit(ox[r], oy[r], dx[r], dy[r], walls[w], hit)
-                best = min(best, hit)
-            expected[b] = best
+            # an echo needs every ray's wall return beyond reading + margin: cast each ray only
+            # that far and stop at the first wall inside it (most beams see a wall: one ray)
             reading = ranges[i, b]
-            margin = prm[P_MARGIN] + prm[P_MARGIN_PER_M] * reading
-            echo[b] = reading < range_max - 1e-9 and reading < best - margin
+            limit = reading + prm[P_MARGIN] + prm[P_MARGIN_PER_M] * reading
+            echo[b] = reading < range_max - 1e-9 and limit < range_max
+            r = b * per
+            while echo[b] and r < (b + 1) * per:
+                for w in range(walls.shape[0]):
+                    if ray_segment_hit(ox[r], oy[r], dx[r], dy[r], walls[w], limit) < limit:
+                        echo[b] = False
+                        break
+                r += 1
             mx = poses[i, 0] + c * axis_mounts[b, 0] - s * axis_mounts[b, 1]
             my = poses[i, 1] + s * axis_mounts[b, 0] + c * axis_mounts[b, 1]
             ux[b] = math.cos(poses[i, 2] + axis_angles[b])

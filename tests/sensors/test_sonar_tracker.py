@@ -1,0 +1,218 @@
+import math
+
+import numpy as np
+import pytest
+
+from corca_env.config import ConfigError, EnvConfig, PerceptionConfig, SonarConfig, TrackerConfig
+from corca_env.config import RobotConfig, from_dict
+from corca_env.physics.robot import footprint_corners
+from corca_env.sensors.estimation_quality import EstimationQuality
+from corca_env.sensors.grid import near_pairs
+from corca_env.sensors.sonar import SonarRing
+from corca_env.sensors.sonar_tracker import SonarTracker
+
+ROBOT = RobotConfig()
+CORNERS = footprint_corners(ROBOT)
+DT = 0.1
+# a 10 m x 8 m room with a pillar, corners at (+-5, +-4)
+ROOM = np.array(
+    [
+        [[-5.0, -4.0], [5.0, -4.0]], [[5.0, -4.0], [5.0, 4.0]], [[5.0, 4.0], [-5.0, 4.0]],
+        [[-5.0, 4.0], [-5.0, -4.0]], [[2.0, 2.0], [2.5, 2.0]], [[2.5, 2.0], [2.5, 2.5]],
+    ]
+)  # fmt: skip
+
+
+def _scan(poses: np.ndarray, sonar: SonarConfig, rng: np.random.Generator) -> np.ndarray:
+    ring = SonarRing(sonar)
+    visible = np.ones(len(poses), dtype=bool)
+    offsets, candidates, _ = near_pairs(poses[:, :2], visible, ring.reach_m + ROBOT.radius_m)
+    return ring.scan(
+        poses, offsets, candidates, ROOM.reshape(-1, 4), CORNERS, ROBOT.radius_m, rng
+    )
+
+
+def _tracker(n: int, sonar: SonarConfig, **params: float) -> SonarTracker:
+    return SonarTracker(
+        TrackerConfig(**params), sonar, ROBOT.radius_m, CORNERS, ROOM, n, DT
+    )
+
+
+def _feed(tracker: SonarTracker, poses: np.ndarray, ranges: np.ndarray):
+    n = len(poses)
+    return tracker.update(ranges, poses, np.zeros((n, 2)), np.ones(n, dtype=bool))
+
+
+@pytest.mark.parametrize(
+    "sonar",
+    [SonarConfig(), SonarConfig(model="cone"), SonarConfig(model="cone", noise_std_m=0.02)],
+    ids=["single_ray", "cone", "cone_noisy"],
+)
+def test_walls_alone_never_make_a_track(sonar: SonarConfig) -> None:
+    tracker = _tracker(1, sonar)
+    rng = np.random.default_rng(0)
+    pose = np.array([[0.0, 0.0, 0.0]])
+    for step in range(300):  # drive and turn about the room, near walls and the pillar
+        pose = np.array([[4.0 * math.sin(0.01 * step), 3.0 * math.sin(0.023 * step), 0.05 * step]])
+        _, counts = _feed(tracker, pose, _scan(pose, sonar, rng))
+        assert counts[0] == 0, step
+    assert not tracker._status.any()
+
+
+def test_a_robot_in_front_of_a_wall_is_tracked() -> None:
+    sonar = SonarConfig()
+    tracker = _tracker(2, sonar)
+    poses = np.array([[0.0, 0.0, 0.0], [1.5, 0.1, 0.4]])
+    for _ in range(10):
+        table, counts = _feed(tracker, poses, _scan(poses, sonar, np.random.default_rng(0)))
+    assert counts[0] == 1 and counts[1] == 1
+    assert np.hypot(*(table[0, 0, :2] - [1.5, 0.1])) < 0.2
+    assert np.hypot(*(table[1, 0, :2] - [-1.5, -0.1])) < 0.2
+    assert table[0, 0, 4] >= ROBOT.radius_m
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known limitation: a single ray on the flat side of a robot sliding across it reads a "
+    "constant range, so the track sees it standing still until it leaves the beam (error 0.5 m/s)",
+)
+def test_a_robot_crossing_at_half_a_metre_per_second_gets_its_velocity() -> None:
+    sonar = SonarConfig()
+    tracker = _tracker(2, sonar)
+    errors = []
+    for step in range(40):  # robot 1 crosses 2 m ahead of robot 0, heading +y at 0.5 m/s
+        poses = np.array([[-1.0, 0.0, 0.0], [1.0, -1.0 + 0.05 * step, math.pi / 2]])
+        table, counts = _feed(tracker, poses, _scan(poses, sonar, np.random.default_rng(0)))
+        if step >= 10:  # one second after it came into view
+            assert counts[0] == 1, step
+            errors.append(np.hypot(*(table[0, 0, 2:4] - [0.0, 0.5])))
+    assert max(errors) < 0.1, np.round(errors, 3)
+
+
+def test_a_robot_approaching_at_half_a_metre_per_second_gets_its_velocity() -> None:
+    sonar = SonarConfig()
+    tracker = _tracker(2, sonar)
+    errors, seen = [], None
+    for step in range(45):  # robot 1 drives at robot 0 from 3.5 m away, slightly off axis
+        poses = np.array([[-2.0, 0.0, 0.0], [1.5 - 0.05 * step, 0.2, math.pi]])
+        ranges = _scan(poses, sonar, np.random.default_rng(0))
+        table, counts = _feed(tracker, poses, ranges)
+        if seen is None and ranges[0, 3] < 3.0:
+            seen = step  # it enters the beams (the 20 degree gap ahead hid it until now)
+        if seen is not None and step >= seen + 10:  # one second after it came into view
+            assert counts[0] == 1, step
+            errors.append(np.hypot(*(table[0, 0, 2:4] - [-0.5, 0.0])))
+    assert len(errors) > 10 and max(errors) < 0.1, np.round(errors, 3)
+
+
+def test_a_ghost_dies_within_two_steps_of_a_contradicting_beam() -> None:
+    sonar = SonarConfig()
+    tracker = _tracker(1, sonar)
+    pose = np.array([[0.0, 0.0, 0.0]])
+    true = _scan(pose, sonar, np.random.default_rng(0))
+    fake = true.copy()
+    fake[0, 3] = 1.5  # a front beam reports an echo that is not there
+    for _ in range(6):
+        _, counts = _feed(tracker, pose, fake)
+    assert counts[0] == 1  # the ghost was confirmed
+    steps = 0
+    while counts[0] and steps < 5:  # the beams now read the wall behind it: far longer
+        _, counts = _feed(tracker, pose, true)
+        steps += 1
+    assert counts[0] == 0 and steps <= 2, steps
+    assert not tracker._status.any()
+
+
+def _run(tracker: SonarTracker, steps: int, perturb_robot: int | None = None):
+    sonar = tracker.sonar
+    rng = np.random.default_rng(3)
+    out = []
+    for step in range(steps):
+        poses = np.array(
+            [
+                [-2.0 + 0.04 * step, 0.0, 0.0],
+                [1.0, -2.0 + 0.04 * step, math.pi / 2],
+                [2.0 - 0.03 * step, 1.5, math.pi],
+            ]
+        )
+        ranges = _scan(poses, sonar, rng)
+        if perturb_robot is not None:
+            ranges[perturb_robot] = np.roll(ranges[perturb_robot], step) * 0.9
+            poses[perturb_robot, 2] += 0.3
+        out.append(_feed(tracker, poses, ranges))
+    return out
+
+
+@pytest.mark.parametrize("model", ["single_ray", "cone"])
+def test_same_inputs_give_identical_outputs(model: str) -> None:
+    sonar = SonarConfig(model=model, noise_std_m=0.02, dropout_prob=0.05)
+    first = _run(_tracker(3, sonar), 60)
+    second_tracker = _tracker(3, sonar)
+    second = _run(second_tracker, 60)
+    assert any(counts.any() for _, counts in first)
+    for (t1, c1), (t2, c2) in zip(first, second, strict=True):
+        assert np.array_equal(t1, t2) and np.array_equal(c1, c2)
+    second_tracker.reset()
+    for (t1, c1), (t2, c2) in zip(first, _run(second_tracker, 60), strict=True):
+        assert np.array_equal(t1, t2) and np.array_equal(c1, c2)
+
+
+def test_a_robots_estimate_ignores_the_other_robots_inputs() -> None:
+    sonar = SonarConfig()
+    plain = _run(_tracker(3, sonar), 60)
+    changed = _run(_tracker(3, sonar), 60, perturb_robot=2)
+    assert any(not np.array_equal(a[1][2], b[1][2]) or not np.array_equal(a[0][2], b[0][2])
+               for a, b in zip(plain, changed, strict=True))  # fmt: skip
+    for (t1, c1), (t2, c2) in zip(plain, changed, strict=True):
+        assert np.array_equal(c1[:2], c2[:2])
+        k = max(c1[:2].max(), 0)
+        assert np.array_equal(t1[:2, :k], t2[:2, :k])
+
+
+def test_inactive_robots_report_nothing() -> None:
+    tracker = _tracker(2, SonarConfig())
+    poses = np.array([[0.0, 0.0, 0.0], [1.5, 0.0, 0.0]])
+    ranges = _scan(poses, SonarConfig(), np.random.default_rng(0))
+    for _ in range(5):
+        _, counts = tracker.update(ranges, poses, np.zeros((2, 2)), np.array([True, False]))
+    assert counts[1] == 0 and counts[0] == 1
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("gate_chi2", -1.0), ("confirm_hits", 0), ("wall_margin_m", -0.1), ("max_tracks", 100)],
+)
+def test_bad_parameters_name_the_field(field: str, value: float) -> None:
+    with pytest.raises(ConfigError, match=f"perception.tracker.{field}="):
+        TrackerConfig(**{field: value})
+    with pytest.raises(ConfigError, match=f"perception.tracker.{field}="):
+        from_dict(EnvConfig, {"perception": {"tracker": {field: value}}})
+
+
+def test_confirm_hits_cannot_exceed_the_window() -> None:
+    with pytest.raises(ConfigError, match="perception.tracker.confirm_hits="):
+        TrackerConfig(confirm_hits=6, confirm_window=5)
+
+
+def test_perception_model_is_exact_or_sonar() -> None:
+    assert PerceptionConfig().model == "exact"
+    assert PerceptionConfig(model="sonar").model == "sonar"
+    with pytest.raises(ConfigError, match="perception.model='sonr'.*did you mean 'sonar'"):
+        from_dict(EnvConfig, {"perception": {"model": "sonr"}})
+
+
+def test_estimation_quality_counts_recall_errors_and_ghosts() -> None:
+    positions = np.array([[0.0, 0.0], [1.0, 0.0], [4.0, 0.0]])
+    velocities = np.array([[0.0, 0.0], [0.5, 0.0], [0.0, 0.0]])
+    active = np.ones(3, dtype=bool)
+    table = np.zeros((3, 2, 5))
+    table[0, 0] = [1.1, 0.0, 0.4, 0.0, 0.5]  # robot 1, 0.1 m and 0.1 m/s off
+    table[0, 1] = [0.0, 2.0, 0.0, 0.0, 0.5]  # nobody there: a ghost
+    counts = np.array([2, 0, 0])
+    quality = EstimationQuality()
+    quality.update(positions, velocities, active, table, counts)
+    summary = quality.summary()
+    assert summary["recall_2p5m"] == pytest.approx(1 / 2)  # robot 0 found 1, robot 1 found 0
+    assert summary["position_error_median_m"] == pytest.approx(0.1)
+    assert summary["velocity_error_median_mps"] == pytest.approx(0.1)
+    assert summary["ghosts_per_robot_step"] == pytest.approx(1 / 3)
