@@ -82,7 +82,8 @@ def main() -> None:
     parser.add_argument("--closed-loop", action="store_true")
     args = parser.parse_args()
     header = (
-        f"{'scenario':<19} {'sonar':<11} {'recall':>6} {'rec_all':>7} {'pos_med':>7} {'pos_p90':>7} "
+        f"{'scenario':<19} {'sonar':<11} {'recall':>6} {'rec_all':>7} {'pos_med':>7} "
+        f"{'pos_p90':>7} "
         f"{'vel_med':>7} {'vel_p90':>7} {'ghosts':>6}"
     )
     if args.closed_loop:

@@ -229,11 +229,11 @@ class TrackerConfig:
     def __post_init__(self) -> None:
         prefix = "perception.tracker."
         require_positive(
-            self, prefix, "max_tracks", "cluster_gap_m", "cluster_width_m", "sigma_along_m", "sigma_across_m",
-            "accel_std_mps2", "init_speed_std_mps", "gate_chi2", "gate_max_m", "confirm_hits",
-            "confirm_window", "coast_max_steps", "coast_speed_decay_s", "coast_accel_std_mps2",
-            "max_position_std_m", "push_std_m",
-            "negative_kill_steps", "max_speed_mps",
+            self, prefix, "max_tracks", "cluster_gap_m", "cluster_width_m", "sigma_along_m",
+            "sigma_across_m", "accel_std_mps2", "init_speed_std_mps", "gate_chi2", "gate_max_m",
+            "confirm_hits", "confirm_window", "coast_max_steps", "coast_speed_decay_s",
+            "coast_accel_std_mps2", "max_position_std_m", "push_std_m", "negative_kill_steps",
+            "max_speed_mps",
         )  # fmt: skip
         for name in (
             "wall_margin_m", "wall_margin_per_m", "center_offset_m", "cone_across_gain",

@@ -4,8 +4,9 @@ Per robot and step, the estimates are matched to the other active robots greedil
 first, within ``match_m``. Recall counts the true neighbours within ``recall_range_m`` that got a
 match, among those in line of sight of the robot's centre (no known wall between the centres; a
 sonar cannot see through walls, exact perception can); ``recall_2p5m_all`` counts every one,
-also those behind walls. Errors are those of matched pairs (so they are capped by ``match_m``: read them with the
-recall and ghost rate beside them); a ghost is an estimate that matched no robot.
+also those behind walls. Errors are those of matched pairs (so they are capped by ``match_m``:
+read them with the recall and ghost rate beside them); a ghost is an estimate that matched no
+robot.
 """
 
 from __future__ import annotations

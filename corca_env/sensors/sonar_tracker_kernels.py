@@ -157,9 +157,7 @@ def _update_position(
 
 
 @numba.njit(cache=True)
-def _update_line(
-    x: np.ndarray, p: np.ndarray, nx: float, ny: float, z: float, var: float
-) -> None:
+def _update_line(x: np.ndarray, p: np.ndarray, nx: float, ny: float, z: float, var: float) -> None:
     """Kalman update with the scalar measurement ``n . position = z`` of variance ``var``."""
     hp = np.empty(4)
     for c in range(4):
@@ -341,9 +339,10 @@ def tracker_step(
         start = -1
         for b in range(beams):
             prev = (b - 1) % beams
-            linked = free_echo[prev] and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[
-                P_CLUSTER_GAP
-            ]
+            linked = (
+                free_echo[prev]
+                and math.hypot(ex[b] - ex[prev], ey[b] - ey[prev]) < prm[P_CLUSTER_GAP]
+            )
             if free_echo[b] and not linked:
                 start = b
                 break

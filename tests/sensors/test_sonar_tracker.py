@@ -1,10 +1,18 @@
 import math
+import re
 
 import numpy as np
 import pytest
 
-from corca_env.config import ConfigError, EnvConfig, PerceptionConfig, SonarConfig, TrackerConfig
-from corca_env.config import RobotConfig, from_dict
+from corca_env.config import (
+    ConfigError,
+    EnvConfig,
+    PerceptionConfig,
+    RobotConfig,
+    SonarConfig,
+    TrackerConfig,
+    from_dict,
+)
 from corca_env.physics.robot import footprint_corners
 from corca_env.sensors.estimation_quality import EstimationQuality
 from corca_env.sensors.grid import near_pairs
@@ -27,15 +35,11 @@ def _scan(poses: np.ndarray, sonar: SonarConfig, rng: np.random.Generator) -> np
     ring = SonarRing(sonar)
     visible = np.ones(len(poses), dtype=bool)
     offsets, candidates, _ = near_pairs(poses[:, :2], visible, ring.reach_m + ROBOT.radius_m)
-    return ring.scan(
-        poses, offsets, candidates, ROOM.reshape(-1, 4), CORNERS, ROBOT.radius_m, rng
-    )
+    return ring.scan(poses, offsets, candidates, ROOM.reshape(-1, 4), CORNERS, ROBOT.radius_m, rng)
 
 
 def _tracker(n: int, sonar: SonarConfig, **params: float) -> SonarTracker:
-    return SonarTracker(
-        TrackerConfig(**params), sonar, ROBOT.radius_m, CORNERS, ROOM, n, DT
-    )
+    return SonarTracker(TrackerConfig(**params), sonar, ROBOT.radius_m, CORNERS, ROOM, n, DT)
 
 
 def _feed(tracker: SonarTracker, poses: np.ndarray, ranges: np.ndarray):
@@ -183,21 +187,21 @@ def test_inactive_robots_report_nothing() -> None:
     [("gate_chi2", -1.0), ("confirm_hits", 0), ("wall_margin_m", -0.1), ("max_tracks", 100)],
 )
 def test_bad_parameters_name_the_field(field: str, value: float) -> None:
-    with pytest.raises(ConfigError, match=f"perception.tracker.{field}="):
+    with pytest.raises(ConfigError, match=re.escape(f"perception.tracker.{field}=")):
         TrackerConfig(**{field: value})
-    with pytest.raises(ConfigError, match=f"perception.tracker.{field}="):
+    with pytest.raises(ConfigError, match=re.escape(f"perception.tracker.{field}=")):
         from_dict(EnvConfig, {"perception": {"tracker": {field: value}}})
 
 
 def test_confirm_hits_cannot_exceed_the_window() -> None:
-    with pytest.raises(ConfigError, match="perception.tracker.confirm_hits="):
+    with pytest.raises(ConfigError, match=r"perception\.tracker\.confirm_hits="):
         TrackerConfig(confirm_hits=6, confirm_window=5)
 
 
 def test_perception_model_is_exact_or_sonar() -> None:
     assert PerceptionConfig().model == "exact"
     assert PerceptionConfig(model="sonar").model == "sonar"
-    with pytest.raises(ConfigError, match="perception.model='sonr'.*did you mean 'sonar'"):
+    with pytest.raises(ConfigError, match=r"perception\.model='sonr'.*did you mean 'sonar'"):
         from_dict(EnvConfig, {"perception": {"model": "sonr"}})
 
 
