@@ -41,6 +41,10 @@ def _plain(value: Any) -> Any:
     return value
 
 
+IGNORED: set[str] = set()
+"""Summary keys left out of the digests (``--ignore-keys``: metrics the older checkout lacks)."""
+
+
 def run(scenario: str, policy: str, seed: int, **overrides: Any) -> tuple[str, dict[str, Any]]:
     """Digest of one episode (flat observations, actions, rewards) and its summary."""
     env = corca_env.parallel_env(scenario, **overrides)
@@ -54,7 +58,7 @@ def run(scenario: str, policy: str, seed: int, **overrides: Any) -> tuple[str, d
         step = env.step_array(actions)
         for array in (batch.flat, batch.neighbors, actions, step.rewards, step.observations):
             digest.update(np.ascontiguousarray(array).tobytes())
-    summary = _plain(env.episode_summary())
+    summary = {k: v for k, v in _plain(env.episode_summary()).items() if k not in IGNORED}
     digest.update(json.dumps(summary, sort_keys=True).encode())
     return digest.hexdigest(), summary
 
@@ -66,7 +70,9 @@ def main() -> None:
     parser.add_argument("--roaming-s", type=float, default=600.0)
     parser.add_argument("--policies", default="orca,corca,goal_seek")
     parser.add_argument("--out", help="write the per-run digests here (JSON)")
+    parser.add_argument("--ignore-keys", default="", help="summary keys to leave out, a,b,...")
     args = parser.parse_args()
+    IGNORED.update(k for k in args.ignore_keys.split(",") if k)
     start = time.perf_counter()
     runs: dict[str, str] = {}
     policies = args.policies.split(",")

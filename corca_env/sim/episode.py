@@ -24,6 +24,7 @@ from corca_env.scenarios import ScenarioSpec, build_scenario
 from corca_env.scenarios.registry import scenario_params
 from corca_env.scenarios.schedule import GoalSchedule
 from corca_env.sensors.base import SensorScene
+from corca_env.sensors.estimation_quality import EstimationQuality
 from corca_env.sensors.neighbors import PerceivedNeighbors
 from corca_env.sensors.suite import sensor_suite
 from corca_env.sim.encoding import encode_frames
@@ -82,7 +83,7 @@ class Episode:
         self.corners_body = footprint_corners(config.robot)
         c = self.corners_body
         self.footprint_body = np.array([c[:, 0].min(), c[:, 0].max(), c[:, 1].min(), c[:, 1].max()])
-        self.sensors = sensor_suite(config)
+        self.sensors = sensor_suite(config, self.num_robots)
         self._finish_code = FINISH_CODES[config.finish_mode]
         self._rewards = RewardTable(config.reward)
         self._master_rng: np.random.Generator | None = None
@@ -135,6 +136,9 @@ class Episode:
         )
         self._frames: np.ndarray | None = None
         self._static = self._static_rows()
+        self.quality: EstimationQuality | None = None
+        if config.perception.model != "exact":  # score the estimate against the truth
+            self.quality = EstimationQuality(self.spec.walls)
         self._sense()
 
     def _static_rows(self) -> dict[str, np.ndarray]:
@@ -259,6 +263,11 @@ class Episode:
         readings = self.sensors.measure(self.poses, self.velocities, self.turn_rates, self.active)
         self.sonar_m: np.ndarray = readings["sonar"]
         self.neighbors: PerceivedNeighbors = readings["neighbors"]
+        if self.quality is not None and self.step_count:
+            table = self.neighbors.table
+            self.quality.update(
+                self.poses[:, :2], self.velocities, self.active, table, self.neighbors.counts
+            )
         limits = self.world.limits
         frame = encode_frames(
             self.config,
@@ -353,5 +362,13 @@ class Episode:
         return self.metrics.setup
 
     def summary(self) -> dict[str, Any]:
-        """The episode's metrics so far (the same numbers for every policy)."""
-        return dict(self.metrics.summary())
+        """The episode's metrics so far (the same numbers for every policy).
+
+        With estimated perception, also the estimate's quality against the truth, keys
+        ``estimator_*`` (recall within 2.5 m, matched errors, ghosts per robot-step).
+        """
+        out = dict(self.metrics.summary())
+        if self.quality is not None:
+            for key, value in self.quality.summary().items():
+                out[f"estimator_{key}"] = None if value != value else value  # NaN: undefined
+        return out
