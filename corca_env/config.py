@@ -41,7 +41,7 @@ def require_positive(config: object, prefix: str, *names: str) -> None:
 
 @dataclass(frozen=True)
 class RobotConfig:
-    """Pioneer 3-AT body, drive and limits (facts and sources: shared/P3AT.md).
+    """Pioneer 3-AT body, drive and limits (facts and sources: docs/robot.md).
 
     Attributes:
         length_m: Footprint length along the robot's x axis (bumpers and tyres included).

@@ -4,7 +4,7 @@
 orca:                         # the ORCA core, as configs/policies/orca.yaml
   neighbor_dist: 5.0
   max_neighbors: 10
-  time_horizon: 2.0           # s; 2 s, not 5 s: shared/CORCA-NOTES.md items 3 and 5
+  time_horizon: 2.0           # s; 2 s, not 5 s: see docs/decisions.md
   time_horizon_obst: 2.0
   radius: null
   safety_margin_m: 0.05

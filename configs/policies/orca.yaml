@@ -3,7 +3,7 @@
 
 neighbor_dist: 5.0        # m, robots closer than this are considered
 max_neighbors: 10         # the nearest this many give a constraint
-time_horizon: 2.0         # s, robot-robot velocity obstacle horizon (shared/CORCA-NOTES.md)
+time_horizon: 2.0         # s, robot-robot velocity obstacle horizon (docs/decisions.md)
 time_horizon_obst: 2.0    # s, wall velocity obstacle horizon
 radius: null              # m, null = the robot's own bounding radius (0.438 m for the P3-AT)
 safety_margin_m: 0.05     # m, added to the radius above

@@ -1,6 +1,6 @@
 """The Pioneer 3-AT 16-transducer sonar ring, for all robots in one compiled pass.
 
-Mount poses and headings are ARIA's ``params/p3at.p`` values (shared/P3AT.md): 8 front and 8 rear
+Mount poses and headings are ARIA's ``params/p3at.p`` values (docs/robot.md): 8 front and 8 rear
 transducers, in ring order. ``single_ray`` casts one ray per transducer (what Stage 4.3 actually
 simulates, so it reproduces the paper); ``cone`` casts ``cone_rays`` rays over the field of view
 and reports the nearest return.

@@ -178,7 +178,7 @@ def test_holonomic_antipodal_circle_never_overlaps(make_observation: Obs) -> Non
         closest = min(closest, gaps.min())
         assert (pos[:, 1] <= 3.6 - radius + 1e-6).all()
     assert closest >= 2 * radius
-    # Symmetric circles deadlock under plain ORCA (shared/CORCA-NOTES.md); progress is made.
+    # Symmetric circles deadlock under plain ORCA (docs/corca-study.md); progress is made.
     assert np.linalg.norm(pos - goals, axis=1).mean() < 5.0
 
 

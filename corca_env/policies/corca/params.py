@@ -130,7 +130,7 @@ class CorcaParams:
     """Everything a :class:`~corca_env.policies.corca.policy.CorcaPolicy` needs.
 
     Attributes:
-        orca: The ORCA core (horizons, neighbours, margins); shared/CORCA-NOTES.md item 5
+        orca: The ORCA core (horizons, neighbours, margins); docs/decisions.md
             is why its time horizon stays 2 s.
         rules: Rule switches.
         thresholds: Rule thresholds.

@@ -272,7 +272,7 @@ def responsibilities(
     ``yield_share`` while in conflict with a crossing robot on the right (right priority) or with
     an overtaker (overtaking), else ORCA's 0.5. Changing the share only inside a conflict and
     never below 0.5 keeps the pair's shares summing to at least 1, so safety never rests on the
-    other robot alone (shared/CORCA-NOTES.md item 4).
+    other robot alone (docs/decisions.md).
     """
     out = np.full(rel.shape[0], RECIPROCAL_SHARE)
     for j in range(rel.shape[0]):

@@ -17,7 +17,7 @@ class OrcaParams:
         neighbor_dist: Other robots whose centre is closer than this are considered, metres.
         max_neighbors: At most this many (the nearest) robots give a constraint.
         time_horizon: Horizon of the robot-robot velocity obstacles, seconds (see
-            shared/CORCA-NOTES.md: 2 s is the value studied there).
+            docs/decisions.md: 2 s is the value studied there).
         time_horizon_obst: Horizon of the wall velocity obstacles, seconds.
         radius: Disc radius ORCA plans with; ``None`` takes the robot's own bounding radius from
             the observation. ``safety_margin_m`` is added in both cases.
