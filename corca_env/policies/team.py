@@ -8,6 +8,7 @@ policy is wrapped by :class:`PerRobotTeam`, one instance per agent acting on its
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Mapping
 from typing import Any, Protocol
 
@@ -87,4 +88,4 @@ def make_team(name: str, batched: bool = True, **params: Any) -> Team:
     if batched and name in _BATCHED:
         return _BATCHED[name](**params)
     make_policy(name, **params)  # fail early on a bad name or parameter
-    return PerRobotTeam(lambda: make_policy(name, **params))
+    return PerRobotTeam(functools.partial(make_policy, name, **params))  # picklable

@@ -95,7 +95,15 @@ class Episode:
 
     # ------------------------------------------------------------------ lifecycle
     def reset(self, seed: int | None = None) -> None:
-        """Start an episode; ``seed`` reseeds every generator, ``None`` continues the stream."""
+        """Start an episode; ``seed`` reseeds every generator, ``None`` continues the stream.
+
+        Raises:
+            ValueError: A seed that is not a non-negative integer.
+        """
+        if seed is not None and (
+            isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0
+        ):
+            raise ValueError(f"seed={seed!r} is not allowed: expected None or an integer >= 0")
         if seed is not None or self._master_rng is None:
             self._master_rng = np.random.default_rng(seed)
         scenario_rng, sensor_rng, dispatch_rng = self._master_rng.spawn(3)

@@ -111,3 +111,27 @@ def test_step_array_checks_shape_and_values(env: corca_env.CorcaParallelEnv) -> 
         env.step_array(actions)
     with pytest.raises(ValueError, match=r"shape \(8, 3\): expected \(8, 2\)"):
         env.step_array(np.zeros((8, 3)))
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, "3", True])
+def test_reset_refuses_seeds_that_are_not_non_negative_integers(seed: object) -> None:
+    env = corca_env.parallel_env("antipodal")
+    with pytest.raises(ValueError, match=r"seed=.* expected None or an integer >= 0"):
+        env.reset(seed=seed)  # type: ignore[arg-type]
+    env.reset(seed=np.int64(3))
+
+
+def test_per_robot_teams_pickle() -> None:
+    import pickle
+
+    from corca_env.policies.team import make_team
+
+    team = make_team("random")
+    team.reset({"robot_0": 1})
+    twin = pickle.loads(pickle.dumps(team))
+    env = corca_env.parallel_env("antipodal")
+    env.reset(seed=0)
+    batch = env.observation_batch()
+    team.reset({a: 1 for a in batch.agents})
+    twin.reset({a: 1 for a in batch.agents})
+    np.testing.assert_array_equal(team.act_batch(batch), twin.act_batch(batch))
