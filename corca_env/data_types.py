@@ -7,8 +7,24 @@ These types import nothing from the simulator so that policies and metrics stay 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import numpy as np
+
+T = TypeVar("T")
+
+
+def fast_frozen(cls: type[T], **fields: Any) -> T:
+    """An instance of the frozen dataclass ``cls`` from all its fields, in one dict update.
+
+    The generated ``__init__`` of a frozen dataclass sets each field through
+    ``object.__setattr__``; for the per-step records and batches that is most of their cost.
+    The result is the same object (same fields, still frozen); every field must be given.
+    """
+    instance = object.__new__(cls)
+    instance.__dict__.update(fields)
+    return instance
+
 
 NEIGHBOR_FIELDS = ("rel_px", "rel_py", "vx", "vy", "radius")
 """Columns of :attr:`RobotObservation.neighbors`: relative position and velocity, world frame."""

@@ -77,6 +77,17 @@ def validate_action_dict(actions: Any, live_agents: Sequence[str]) -> np.ndarray
         ValueError: On a non-mapping, an unknown or not-live agent, a missing agent or a bad
             action (naming the agent, the value and what is allowed).
     """
+    if type(actions) is dict and len(actions) == len(live_agents):
+        try:  # the common case: one action array per live agent (so no other key), all finite
+            rows = [actions[agent] for agent in live_agents]
+        except KeyError:
+            rows = []
+        if rows and all(
+            type(r) is np.ndarray and r.dtype.kind == "f" and r.shape == (2,) for r in rows
+        ):
+            fast = np.array(rows, dtype=np.float64)
+            if np.isfinite(fast).all():
+                return fast
     if not isinstance(actions, Mapping):
         raise ValueError(
             f"actions={_short(actions)} ({type(actions).__name__}): expected a dict "
@@ -92,11 +103,6 @@ def validate_action_dict(actions: Any, live_agents: Sequence[str]) -> np.ndarray
     missing = [a for a in live_agents if a not in actions]
     if missing:
         raise ValueError(f"no action for live agents {missing}: every live agent must act")
-    rows = [actions[agent] for agent in live_agents]
-    if all(type(r) is np.ndarray and r.dtype.kind == "f" and r.shape == (2,) for r in rows):
-        fast = np.array(rows, dtype=np.float64)  # the common case: one stack, one check
-        if np.isfinite(fast).all():
-            return fast
     out = np.empty((len(live_agents), 2), dtype=np.float64)
     for k, agent in enumerate(live_agents):
         out[k] = validate_action(agent, actions[agent])

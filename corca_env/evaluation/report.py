@@ -57,6 +57,10 @@ SUMMARY_KEYS = (
 )  # fmt: skip
 """Scalar per-episode keys that every aggregate reports."""
 
+OPTIONAL_PREFIXES = ("estimator_",)
+"""Scalar keys that only some configurations report (the estimate's quality under ``sonar``
+perception), aggregated as means wherever an episode has them."""
+
 
 def _t_cdf_upper_half(t: float, dof: int, intervals: int = 400) -> float:
     """Integral of Student's t density from 0 to ``t`` (Simpson's rule on a smooth integrand)."""
@@ -152,8 +156,9 @@ def aggregate(episodes: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "wall_time_s": float(np.sum([e["wall_time_s"] for e in episodes])),
         "identical_episodes": identical_episodes(episodes),
     }
-    for key in SUMMARY_KEYS:
-        values = [_number(e[key]) for e in episodes]
+    optional = sorted({k for e in episodes for k in e if k.startswith(OPTIONAL_PREFIXES)})
+    for key in (*SUMMARY_KEYS, *optional):
+        values = [_number(e.get(key)) for e in episodes]
         mean, half = mean_ci95(values)
         out[key] = _combine(values, how.get(key, "mean"))
         out[f"{key}_episode_mean"] = mean

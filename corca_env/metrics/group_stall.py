@@ -30,20 +30,21 @@ class GroupStallMonitor:
     def update(self, positions: np.ndarray, stalled: np.ndarray) -> np.ndarray:
         """Fold one step in; return ``(N,)`` the robots in a group stall now."""
         grouped = np.zeros(len(self._zones), dtype=bool)
+        if np.count_nonzero(stalled) < 2:  # the common case: no group can exist
+            self._grouped = grouped
+            return grouped
         members = np.flatnonzero(stalled)
-        if len(members) >= 2:
-            xy = positions[members]
-            gaps = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
-            reach = self._zones[members][:, None] + self._zones[members][None, :]
-            linked = gaps < reach
-            component = _components(linked)
-            for label in np.unique(component):
-                group = members[component == label]
-                if len(group) < 2:
-                    continue
-                grouped[group] = True
-                if not self._grouped[group].any():
-                    self.group_stalls += 1
+        xy = positions[members]
+        gaps = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+        reach = self._zones[members][:, None] + self._zones[members][None, :]
+        component = _components(gaps < reach)
+        for label in np.unique(component):
+            group = members[component == label]
+            if len(group) < 2:
+                continue
+            grouped[group] = True
+            if not self._grouped[group].any():
+                self.group_stalls += 1
         self._grouped = grouped
         self.group_stall_steps += int(grouped.sum())
         return grouped

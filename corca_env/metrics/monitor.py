@@ -67,7 +67,7 @@ import numpy as np
 from numba import njit
 
 from corca_env.config import MonitorConfig
-from corca_env.data_types import EpisodeSetup, StepRecord
+from corca_env.data_types import EpisodeSetup, StepRecord, fast_frozen
 
 # Rows of the int64 state, shape (_INT_ROWS, N).
 _SLOW = 0  # consecutive slow steps
@@ -448,7 +448,10 @@ class DeadlockMonitor:
             self._params,
             flags,
         )
-        return MonitorFlags(flags[0], flags[1], flags[2], flags[3], flags[4])
+        return fast_frozen(
+            MonitorFlags, halted=flags[0], in_overlap=flags[1], in_deadlock=flags[2],
+            stuck=flags[3], stalled=flags[4],
+        )  # fmt: skip
 
     @property
     def speeds(self) -> np.ndarray:

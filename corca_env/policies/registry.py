@@ -1,14 +1,17 @@
 """Policies by name: ``make_policy("orca", time_horizon=5.0)``.
 
 A plain name maps to a factory taking keyword parameters; a ``prefix:ARG`` name (for example a
-learned model's path) maps to a factory taking ``ARG`` first. Adding a policy is one line in
-:data:`_FACTORIES` or :data:`_PREFIX_FACTORIES`; factories import lazily so that optional
-dependencies load only when used.
+learned model's path) maps to a factory taking ``ARG`` first. Adding a policy to the package is
+one line in :data:`_FACTORIES` or :data:`_PREFIX_FACTORIES`; factories import lazily so that
+optional dependencies load only when used. A user's own policy needs no change here: the name
+``package.module:Factory`` imports ``Factory`` (a class or function returning a policy) in each
+process that asks for it, worker processes included.
 """
 
 from __future__ import annotations
 
 import difflib
+import importlib
 from collections.abc import Callable
 from typing import Any
 
@@ -74,6 +77,25 @@ def make_policy(name: str, **params: Any) -> Policy:
     prefix, sep, arg = name.partition(":")
     if sep and prefix in _PREFIX_FACTORIES:
         return _PREFIX_FACTORIES[prefix](arg, **params)
+    if sep and arg.isidentifier():
+        return _imported(prefix, arg)(**params)
     close = difflib.get_close_matches(name, POLICY_NAMES, n=1)
     hint = f"; did you mean '{close[0]}'?" if close else ""
-    raise ValueError(f"unknown policy {name!r}{hint} (allowed: {', '.join(POLICY_NAMES)})")
+    raise ValueError(
+        f"unknown policy {name!r}{hint} (allowed: {', '.join(POLICY_NAMES)}, or "
+        "'package.module:Factory' for a policy of your own)"
+    )
+
+
+def _imported(module: str, attribute: str) -> Callable[..., Policy]:
+    """The factory ``module:attribute`` of a user's policy, imported by module path."""
+    try:
+        factory = getattr(importlib.import_module(module), attribute)
+    except (ImportError, AttributeError) as err:
+        raise ValueError(
+            f"policy '{module}:{attribute}' could not be imported ({err}): expected an "
+            "importable module and a class or function in it"
+        ) from None
+    if not callable(factory):
+        raise ValueError(f"policy '{module}:{attribute}' is not callable")
+    return factory

@@ -14,8 +14,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from corca_env.config import EnvConfig
-from corca_env.data_types import EpisodeSetup, ObservationBatch, StepRecord
-from corca_env.geometry import point_segment_distance
+from corca_env.data_types import EpisodeSetup, ObservationBatch, StepRecord, fast_frozen
+from corca_env.geometry import walls_within
 from corca_env.metrics import EpisodeMetrics
 from corca_env.metrics.monitor import steps_for
 from corca_env.physics.robot import footprint_corners
@@ -191,13 +191,14 @@ class Episode:
             self.poses, schedule.goals, self._distances, schedule.parked, self.active,
             self.config.goal_tolerance_m,
         )  # fmt: skip
-        if arrived.any():
+        if np.count_nonzero(arrived):
             schedule.arrive(arrived)
             distances = self._goal_distances()
         self._distances = distances
         at_goal = schedule.parked.copy()
         touching = self.world.touching()
-        record = StepRecord(
+        record = fast_frozen(
+            StepRecord,
             time_s=self.time_s,
             positions_world=self.poses[:, :2],
             velocities_world=self.velocities,
@@ -223,7 +224,7 @@ class Episode:
             contacts, flags.halted, flags.in_deadlock, acted, at_goal, self._finish_code,
             out_of_time,
         )  # fmt: skip
-        if out_of_time or terminated.any():
+        if out_of_time or np.count_nonzero(terminated):
             going_on = acted & ~(terminated | truncated)
             gone = self.live & ~going_on
             self.live &= going_on
@@ -305,45 +306,43 @@ class Episode:
         return self._frames.copy()
 
     def observation_batch(self, rows: np.ndarray, agents: tuple[str, ...]) -> ObservationBatch:
-        """The structured observations of robots ``rows`` (named ``agents``).
+        """The structured observations of robots ``rows`` (named ``agents``), read-only.
 
         Each row holds only what that robot senses or knows of itself: odometry, goal, sonar,
         the perceived neighbours, the known walls within ``perception.wall_range_m`` and the
-        flat RL vector of the same step. Per-step arrays are fresh copies; the robots' fixed
-        facts (radii, footprints, limits) are read-only arrays shared for the episode.
+        flat RL vector of the same step. Every array is read-only: the step's arrays are
+        replaced, never modified, by the next step, so a batch stays valid after it.
         """
         assert self._frames is not None
-        index: np.ndarray | slice = rows
         static = self._static
-        if len(rows) == self.num_robots:
-            index = slice(None)  # every robot in order: plain copies instead of gathers
+        schedule = self.schedule
+        at_goal = schedule.parked | (self._distances <= self.config.goal_tolerance_m)
+        if len(rows) == self.num_robots:  # every robot in order: views, no gathers
+            pick = _whole
         else:
             static = {name: values[rows] for name, values in static.items()}
+            pick = _gather(rows)
         walls = self.spec.walls
-        positions = self.poses[index, :2].copy()
-        if len(walls):
-            near = point_segment_distance(positions, walls) <= self.config.perception.wall_range_m
-        else:
-            near = np.zeros((len(agents), 0), dtype=bool)
-        schedule = self.schedule
-        return ObservationBatch(
+        poses = pick(self.poses)
+        near = walls_within(poses, walls, self.config.perception.wall_range_m)
+        return fast_frozen(
+            ObservationBatch,
             agents=agents,
             time_s=self.time_s,
-            positions_world=positions,
-            headings_rad=self.poses[index, 2].copy(),
-            velocities_world=self.velocities[index].copy(),
-            turn_rates_radps=self.turn_rates[index].copy(),
-            goals_world=schedule.goals[index].copy(),
-            at_goal=schedule.parked[index]
-            | (self._distances[index] <= self.config.goal_tolerance_m),
-            sonar_ranges_m=self.sonar_m[index].copy(),
-            neighbors=self.neighbors.table[index].copy(),
-            neighbor_counts=self.neighbors.counts[index].copy(),
+            positions_world=_frozen(poses[:, :2]),
+            headings_rad=_frozen(poses[:, 2]),
+            velocities_world=_frozen(pick(self.velocities)),
+            turn_rates_radps=_frozen(pick(self.turn_rates)),
+            goals_world=_frozen(pick(schedule.goals)),
+            at_goal=_frozen(pick(at_goal)),
+            sonar_ranges_m=_frozen(pick(self.sonar_m)),
+            neighbors=_frozen(pick(self.neighbors.table)),
+            neighbor_counts=_frozen(pick(self.neighbors.counts)),
             walls=walls,
-            walls_near=near,
+            walls_near=_frozen(near),
             drive=self.config.robot.drive,
             dt_s=self.config.sim.dt_s,
-            flat=self._frames[index].copy(),
+            flat=_frozen(pick(self._frames)),
             **static,
         )
 
@@ -380,3 +379,19 @@ class Episode:
             for key, value in self.quality.summary().items():
                 out[f"estimator_{key}"] = None if value != value else value  # NaN: undefined
         return out
+
+
+def _frozen(values: np.ndarray) -> np.ndarray:
+    """A read-only view of ``values`` (the core's own array stays writable for the core)."""
+    view = values.view()
+    view.flags.writeable = False
+    return view
+
+
+def _whole(values: np.ndarray) -> np.ndarray:
+    return values
+
+
+def _gather(rows: np.ndarray) -> Any:
+    """A function taking ``rows`` of an array (a fresh copy)."""
+    return lambda values: values[rows]
