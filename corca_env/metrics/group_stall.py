@@ -11,7 +11,10 @@ step. A robot waiting alone, however long, is no group stall.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 
 class GroupStallMonitor:
@@ -30,32 +33,58 @@ class GroupStallMonitor:
     def update(self, positions: np.ndarray, stalled: np.ndarray) -> np.ndarray:
         """Fold one step in; return ``(N,)`` the robots in a group stall now."""
         grouped = np.zeros(len(self._zones), dtype=bool)
-        if np.count_nonzero(stalled) < 2:  # the common case: no group can exist
-            self._grouped = grouped
-            return grouped
-        members = np.flatnonzero(stalled)
-        xy = positions[members]
-        gaps = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
-        reach = self._zones[members][:, None] + self._zones[members][None, :]
-        component = _components(gaps < reach)
-        for label in np.unique(component):
-            group = members[component == label]
-            if len(group) < 2:
-                continue
-            grouped[group] = True
-            if not self._grouped[group].any():
-                self.group_stalls += 1
+        if np.count_nonzero(stalled) >= 2:  # else no group can exist: nothing to compute
+            self.group_stalls += _group(positions, stalled, self._zones, self._grouped, grouped)
         self._grouped = grouped
-        self.group_stall_steps += int(grouped.sum())
+        self.group_stall_steps += int(np.count_nonzero(grouped))
         return grouped
 
 
-def _components(linked: np.ndarray) -> np.ndarray:
-    """Connected-component label (the lowest member index) of each node of a symmetric graph."""
-    label = np.arange(len(linked))
-    while True:  # each round takes the smallest label among the neighbours: at most m rounds
-        spread = np.where(linked, label[None, :], len(label)).min(axis=1)
-        new = np.minimum(label, spread)
-        if np.array_equal(new, label):
-            return label
-        label = new
+@njit(cache=True)
+def _group(
+    positions: np.ndarray,
+    stalled: np.ndarray,
+    zones: np.ndarray,
+    before: np.ndarray,
+    grouped: np.ndarray,
+) -> int:
+    """Mark ``grouped`` (in place) and return how many groups formed this step.
+
+    Union-find over the pairs of stalled robots whose zones overlap; a group (a component of at
+    least two) forms when none of its members was grouped at the step ``before``.
+    """
+    n = positions.shape[0]
+    parent = np.arange(n)
+    for i in range(n):
+        if not stalled[i]:
+            continue
+        for j in range(i + 1, n):
+            if not stalled[j]:
+                continue
+            dx, dy = positions[i, 0] - positions[j, 0], positions[i, 1] - positions[j, 1]
+            if math.hypot(dx, dy) < zones[i] + zones[j]:
+                a, b = _root(parent, i), _root(parent, j)
+                parent[max(a, b)] = min(a, b)
+    size = np.zeros(n, dtype=np.int64)
+    old = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        if stalled[i]:
+            r = _root(parent, i)
+            size[r] += 1
+            old[r] = old[r] or before[i]
+    formed = 0
+    for i in range(n):
+        if stalled[i] and size[_root(parent, i)] >= 2:
+            grouped[i] = True
+    for r in range(n):
+        if size[r] >= 2 and not old[r]:
+            formed += 1
+    return formed
+
+
+@njit(cache=True)
+def _root(parent: np.ndarray, i: int) -> int:
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
