@@ -1,9 +1,11 @@
 """Per-step cost of the env loops, this checkout against another one, back to back.
 
 Exports ``--against`` (a git revision, default ``HEAD~1``) to a temporary folder and times, in
-fresh subprocesses of this interpreter alternating old and new, three loops over 8-robot
-``roaming`` episodes: the README quick start (PettingZoo dicts, ORCA team), the array path
-(``observation_batch`` + ORCA team + ``step_array``) and ``step_array`` alone with zero actions.
+fresh subprocesses of this interpreter alternating old and new, four loops of 8 robots: the
+README quick start on ``roaming`` (PettingZoo dicts, ORCA team), the array path
+(``observation_batch`` + ORCA team + ``step_array``), ``step_array`` alone with zero actions, and
+the training runner's copy (``CopyRunner.step``, SB3's side of the env, random actions on
+``random_arena``; agent-steps/s = 8e6 / us).
 Prints microseconds per step (best of ``--repeats``) and new / old ratios.
 
     python benchmarks/step_speed.py --against eb43b9f
@@ -51,9 +53,21 @@ def bare():
     while env.agents:
         env.step_array(zeros)
 
+from corca_env.training.copies import CopyRunner, EnvSpec
+
+runner = CopyRunner(EnvSpec("random_arena", env={"max_cycles": steps}))
+rng = np.random.default_rng(0)
+noise = rng.uniform(-1, 1, (steps, runner.num_slots, 2))
+
+def training():
+    runner.seed(0)
+    runner.reset()
+    for k in range(steps):
+        runner.step(noise[k])
+
 out = {}
 for name, loop in (("quick start (dicts + ORCA)", dicts), ("arrays + ORCA", arrays),
-                   ("step_array alone", bare)):
+                   ("step_array alone", bare), ("training copy (random actions)", training)):
     loop()  # warm-up: compiled kernels loaded
     start = time.perf_counter()
     loop()

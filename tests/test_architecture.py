@@ -146,8 +146,6 @@ MAX_PARAMETERS = 10
 # (take it off the list). RVO2's obstacle routine keeps its shape: it mirrors RVO2's
 # computeNewVelocity argument for argument so the differential test reads line by line.
 WIDE_FUNCTIONS = {
-    ("metrics/monitor.py", "_step"): 12,
-    ("metrics/summary.py", "_fold"): 12,
     ("policies/corca/close_quarters.py", "guard_turns"): 11,
     ("policies/corca/planning.py", "shape_preference"): 16,
     ("policies/corca/planning.py", "plan_preferences"): 18,
