@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 
-from corca_env.policies.orca.rvo2_reference import (
+from corca_env.testing.rvo2 import (
     agent_categories,
     our_new_velocities,
     random_scene,

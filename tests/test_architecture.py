@@ -12,7 +12,7 @@ RANK = {
     "sensors": 2, "policies": 2,
     "sim": 3,
     "envs": 4,
-    "evaluation": 5,
+    "evaluation": 5, "testing": 5,
     "training": 6,
     "cli": 7, "__init__": 7,
 }  # fmt: skip

@@ -9,7 +9,7 @@ optimal set; there both answers must still reach the same LP3 objective.
 import numpy as np
 import pyrvo  # noqa: F401  (a test dependency: a missing pyrvo must fail, not skip)
 
-from corca_env.policies.orca.rvo2_reference import (
+from corca_env.testing.rvo2 import (
     agent_categories,
     our_new_velocities,
     random_scene,
