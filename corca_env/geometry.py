@@ -139,11 +139,19 @@ def cast_ring(
 
 def segments_cross(a: np.ndarray, b: np.ndarray, walls: np.ndarray) -> bool:
     """Whether the segment ``a``-``b`` properly crosses any of ``walls`` ``(W, 4)``."""
-    if len(walls) == 0:
-        return False
-    px, py, qx, qy = walls[:, 0], walls[:, 1], walls[:, 2], walls[:, 3]
-    d1 = (qx - px) * (a[1] - py) - (qy - py) * (a[0] - px)
-    d2 = (qx - px) * (b[1] - py) - (qy - py) * (b[0] - px)
-    d3 = (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
-    d4 = (b[0] - a[0]) * (qy - a[1]) - (b[1] - a[1]) * (qx - a[0])
-    return bool(np.any((d1 * d2 < 0.0) & (d3 * d4 < 0.0)))
+    walls = np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4)
+    return bool(segment_blocked(float(a[0]), float(a[1]), float(b[0]), float(b[1]), walls))
+
+
+@numba.njit(cache=True)
+def segment_blocked(ax: float, ay: float, bx: float, by: float, walls: np.ndarray) -> bool:
+    """Whether the segment a-b properly crosses any wall ``(W, 4)`` (touching does not count)."""
+    for w in range(walls.shape[0]):
+        px, py, qx, qy = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
+        d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
+        d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
+        d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+        d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+        if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+            return True
+    return False

@@ -14,6 +14,7 @@ import numba
 import numpy as np
 
 from corca_env.config import PerceptionConfig
+from corca_env.geometry import segment_blocked
 from corca_env.sensors.base import SensorInput, SensorScene
 
 
@@ -93,20 +94,6 @@ class ExactNeighbors:
 
 
 @numba.njit(cache=True)
-def _blocked(ax: float, ay: float, bx: float, by: float, walls: np.ndarray) -> bool:
-    """Whether the segment a-b properly crosses any wall."""
-    for w in range(walls.shape[0]):
-        px, py, qx, qy = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
-        d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
-        d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
-        d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
-        d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
-        if d1 * d2 < 0.0 and d3 * d4 < 0.0:
-            return True
-    return False
-
-
-@numba.njit(cache=True)
 def _neighbor_table(
     positions: np.ndarray,
     velocities: np.ndarray,
@@ -133,7 +120,7 @@ def _neighbor_table(
             j, d = candidates[c], distances[c]
             if d > range_m:
                 continue
-            if line_of_sight and _blocked(
+            if line_of_sight and segment_blocked(
                 positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1], walls
             ):
                 continue
