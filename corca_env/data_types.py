@@ -123,6 +123,42 @@ class ObservationBatch:
     dt_s: float
     flat: np.ndarray
 
+    @classmethod
+    def of(cls, observation: RobotObservation, agent: str = "self") -> ObservationBatch:
+        """A team of one: ``observation`` as a one-row batch (its walls are all near it).
+
+        A policy written for batches thus computes for one robot exactly what it computes for
+        that robot's row of a team.
+        """
+        o = observation
+        neighbors = np.asarray(o.neighbors, dtype=np.float64).reshape(1, -1, 5)
+        walls = np.asarray(o.walls, dtype=np.float64).reshape(-1, 2, 2)
+        flat = np.zeros((1, 0)) if o.flat is None else np.asarray(o.flat).reshape(1, -1)
+        return cls(
+            agents=(agent,),
+            time_s=o.time_s,
+            positions_world=np.asarray(o.position_world, dtype=np.float64).reshape(1, 2),
+            headings_rad=np.array([o.heading_rad], dtype=np.float64),
+            velocities_world=np.asarray(o.velocity_world, dtype=np.float64).reshape(1, 2),
+            turn_rates_radps=np.array([o.turn_rate_radps], dtype=np.float64),
+            goals_world=np.asarray(o.goal_world, dtype=np.float64).reshape(1, 2),
+            at_goal=np.array([o.at_goal]),
+            sonar_ranges_m=np.asarray(o.sonar_ranges_m).reshape(1, -1),
+            neighbors=neighbors,
+            neighbor_counts=np.array([neighbors.shape[1]], dtype=np.int64),
+            walls=walls,
+            walls_near=np.ones((1, len(walls)), dtype=bool),
+            radii_m=np.array([o.radius_m], dtype=np.float64),
+            footprints_body_m=np.asarray(o.footprint_body_m, dtype=np.float64).reshape(1, 4),
+            max_speeds_mps=np.array([o.max_speed_mps], dtype=np.float64),
+            max_turn_rates_radps=np.array([o.max_turn_rate_radps], dtype=np.float64),
+            max_accels_mps2=np.array([o.max_accel_mps2], dtype=np.float64),
+            max_turn_accels_radps2=np.array([o.max_turn_accel_radps2], dtype=np.float64),
+            drive=o.drive,
+            dt_s=o.dt_s,
+            flat=flat,
+        )
+
     def row(self, i: int) -> RobotObservation:
         """Row ``i`` as the robot's own :class:`RobotObservation`."""
         return RobotObservation(

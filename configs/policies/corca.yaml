@@ -1,5 +1,6 @@
 # C-ORCA (corca_env.policies.corca.CorcaParams): ORCA plus left-hand-traffic rules; every default
-# spelled out. Definitions of the terms below: corca_env/policies/corca/rules.py.
+# spelled out. Definitions of the terms below: corca_env/policies/corca/rules/base.py; one module
+# per rule beside it.
 
 orca:                         # the ORCA core, as configs/policies/orca.yaml
   neighbor_dist: 5.0

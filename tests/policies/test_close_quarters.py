@@ -4,7 +4,8 @@ import math
 
 import numpy as np
 
-from corca_env.policies.corca.close_quarters import (
+from corca_env.policies.corca.rules.close_quarters import (
+    Motion,
     box_distance,
     free_travel,
     guard_brakes,
@@ -26,11 +27,13 @@ def guarded(
     table = np.zeros((1, max(len(neighbours), 1), 5))
     for j, (x, y) in enumerate(neighbours):
         table[0, j] = (x, y, 0.0, 0.0, 0.438)
+    motion = Motion(
+        np.zeros(1), np.array([rate]), np.array([0.5]), np.array([ACCEL]), np.array([0.7]),
+        np.array([RATE]), FOOTPRINT,
+    )  # fmt: skip
     return guard_turns(
-        np.array([action]), np.array([wanted]), np.zeros(1), np.array([rate]),
-        np.array([ACCEL]), np.array([0.7]), np.array([RATE]), table,
-        np.array([len(neighbours)]), FOOTPRINT, DT,
-    )[0].tolist()  # fmt: skip
+        np.array([action]), np.array([wanted]), motion, table, np.array([len(neighbours)]), DT
+    )[0].tolist()
 
 
 def test_box_distance_is_to_the_nearest_side_or_corner_of_the_turned_box() -> None:
@@ -73,10 +76,11 @@ def braked(speed_mps: float, *neighbours: tuple[float, float]) -> float:
     for j, (x, y) in enumerate(neighbours):
         table[0, j] = (x, y, 0.0, 0.0, 0.438)
     action = np.array([[speed_mps / 0.7, 0.3]])
-    out = guard_brakes(
-        action, np.zeros(1), np.array([0.7]), np.array([0.5]), table,
-        np.array([len(neighbours)]), FOOTPRINT, DT,
-    )[0]  # fmt: skip
+    motion = Motion(
+        np.zeros(1), np.zeros(1), np.array([0.5]), np.array([ACCEL]), np.array([0.7]),
+        np.array([RATE]), FOOTPRINT,
+    )  # fmt: skip
+    out = guard_brakes(action, motion, table, np.array([len(neighbours)]), DT)[0]
     assert out[1] == 0.3  # the turn command is left alone
     return float(out[0] * 0.7)
 

@@ -12,6 +12,11 @@ from corca_env.data_types import RobotObservation
 from corca_env.policies.base import Policy
 from corca_env.policies.corca import CorcaParams, CorcaPolicy, RuleSwitches, RuleThresholds
 from corca_env.policies.corca import rules as r
+from corca_env.policies.corca.kernel import responsibilities
+from corca_env.policies.corca.rules.base import Neighborhood
+from corca_env.policies.corca.rules.keep_left import lane_velocity
+from corca_env.policies.corca.rules.overtaking import overtakers
+from corca_env.policies.corca.rules.recovery import compass_yields
 from corca_env.policies.registry import make_policy
 
 Obs = Callable[..., RobotObservation]
@@ -34,7 +39,19 @@ def shares_of(obs: RobotObservation, params: CorcaParams | None = None) -> np.nd
     combined = obs.radius_m + p.orca.safety_margin_m + rows[:, 4]
     c = r.constants(p.thresholds)
     rel = r.relations(rows[:, :2], rows[:, 2:4], obs.velocity_world, direction, combined, 2.0, c)
-    return r.responsibilities(rel, np.zeros(len(rows), dtype=bool), r.flags(p.rules), c)
+    return responsibilities(rel, np.zeros(len(rows), dtype=bool), r.flags(p.rules), c)
+
+
+def view(rel_pos: np.ndarray, **fields: object) -> Neighborhood:
+    """A :class:`Neighborhood` of the neighbours at ``rel_pos``, zeros where not given."""
+    k = len(rel_pos)
+    base: dict[str, object] = {
+        "position": np.zeros(2), "velocity": np.zeros(2), "direction": np.array([1.0, 0.0]),
+        "radius": 0.5, "rel_pos": np.asarray(rel_pos, dtype=float),
+        "neighbor_vel": np.zeros((k, 2)), "combined": np.ones(k),
+        "rel": np.zeros((k, 6), dtype=bool),
+    }  # fmt: skip
+    return Neighborhood(**{**base, **fields})  # type: ignore[arg-type]
 
 
 def test_conflict_test_is_point_symmetric() -> None:
@@ -102,10 +119,12 @@ def test_overtaker_changes_lane_to_the_right_and_overtaken_keeps_left(
     rel = r.relations(
         rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, np.array([0.854]), 2.0, C
     )
-    behind = r.overtakers(
-        rel, rows[:, :2], rows[:, 2:4], slow_obs.velocity_world, direction, 0.3, C
-    )
-    shares = r.responsibilities(rel, behind, r.flags(CorcaParams().rules), C)
+    nb = view(
+        rows[:, :2], direction=direction, rel=rel, neighbor_vel=rows[:, 2:4],
+        velocity=slow_obs.velocity_world,
+    )  # fmt: skip
+    behind = overtakers(nb, 0.3, C)
+    shares = responsibilities(rel, behind, r.flags(CorcaParams().rules), C)
     assert behind.tolist() == [True] and shares.tolist() == [TH.yield_share]
     off = CorcaParams.from_dict({"rules": {"overtaking": False}})
     v_off = CorcaPolicy(off).desired_velocity(pair(make_observation, fast, slow[:2]))
@@ -121,7 +140,7 @@ def test_keep_left_lane_only_when_switched_on_and_others_near(make_observation: 
     assert policy.desired_velocity(moved)[1] > 0.0
     alone = make_observation(position_world=np.array([0.5, 0]), goal_world=np.array([6.0, 0]))
     assert abs(policy.desired_velocity(alone)[1]) < 1e-12
-    lane = r.lane_velocity(np.zeros(2), np.zeros(2), np.array([6.0, 0]), 0.3, 1.5, 0.7)
+    lane = lane_velocity(np.zeros(2), np.zeros(2), np.array([6.0, 0]), 0.3, 1.5, 0.7)
     np.testing.assert_allclose(np.hypot(*lane), 0.7)
     assert lane[1] > 0
 
@@ -130,7 +149,7 @@ def test_compass_convention_is_antisymmetric() -> None:
     rng = np.random.default_rng(0)
     for rel in rng.uniform(-2, 2, (200, 2)):
         if abs(abs(rel[0]) - TH.compass_deadband_m) > 1e-6:
-            assert r.compass_yields(rel, TH.compass_deadband_m) != r.compass_yields(
+            assert compass_yields(rel, TH.compass_deadband_m) != compass_yields(
                 -rel, TH.compass_deadband_m
             )
 
@@ -170,7 +189,7 @@ def test_params_yaml_registry_and_strict_errors() -> None:
 
 
 def test_a_yielding_robot_pinned_against_a_wall_steps_aside() -> None:
-    from corca_env.policies.corca.planning import yield_direction
+    from corca_env.policies.corca.rules.recovery import yield_direction
 
     wall_west = np.array([[-0.6, -5.0, -0.6, 5.0]])  # 0.6 m behind a robot whose blocker is east
     blocker = np.array([1.0, 0.0])
@@ -201,16 +220,15 @@ def corridor(half_width: float) -> np.ndarray:
 def test_lane_change_side_is_the_rule_side_unless_only_the_other_has_room(
     parked_y: float, standing: bool, expected_side: float
 ) -> None:
-    from corca_env.policies.corca.planning import passing_side
+    from corca_env.policies.corca.rules.overtaking import overtake_side
 
     position, direction = np.array([0.0, -0.1]), np.array([1.0, 0.0])
     rel_pos = np.array([[2.0, parked_y + 0.1]])
     rel = np.zeros((1, 6), dtype=bool)
     rel[0, r.STANDING] = standing
     rel[0, r.SAME_DIRECTION] = not standing
-    side = passing_side(
-        position, direction, rel, rel_pos, np.array([1.0]), np.array([True]), 0.56, corridor(1.85)
-    )
+    nb = view(rel_pos, direction=direction, rel=rel, position=position, radius=0.56)
+    side = overtake_side(nb, np.array([True]), corridor(1.85))
     assert side == expected_side
 
 
@@ -220,9 +238,11 @@ def test_a_robot_held_up_ahead_is_not_overtaken_by_its_queueing_peer() -> None:
     rel_pos, direction = np.array([[-1.0, 0.0]]), np.array([1.0, 0.0])
     peer = np.array([[0.2, 0.0]])  # creeping up at 0.2 m/s behind a robot standing still
     standing = np.zeros(2)
-    assert not r.overtakers(rel, rel_pos, peer, standing, direction, 0.3, C)[0]  # wants 0.3
+    slow_view = view(rel_pos, direction=direction, rel=rel, neighbor_vel=peer, velocity=standing)
+    assert not overtakers(slow_view, 0.3, C)[0]  # wants 0.3
     fast = np.array([[0.7, 0.0]])
-    assert r.overtakers(rel, rel_pos, fast, standing, direction, 0.3, C)[0]
+    fast_view = view(rel_pos, direction=direction, rel=rel, neighbor_vel=fast, velocity=standing)
+    assert overtakers(fast_view, 0.3, C)[0]
 
 
 @pytest.mark.parametrize(
@@ -252,11 +272,11 @@ def test_a_robot_stopped_short_of_a_narrow_gap_squeezes_through_slower(
         assert velocity[0] > TH.block_speed_mps and abs(velocity[1]) < 1e-9  # straight through
         assert np.hypot(*velocity) <= TH.squeeze_speed_mps + 1e-9
         if step == 0:
-            assert policy._controller.timers[0, 2] == TH.squeeze_time_s  # the squeeze lasts
+            assert policy.state.squeeze_s[0] == TH.squeeze_time_s  # the squeeze lasts
 
 
 def test_the_squeeze_sheds_only_the_margins_that_scale_with_speed() -> None:
-    from corca_env.policies.corca.policy import squeeze_margins
+    from corca_env.policies.corca.rules.squeeze import squeeze_margins
 
     params, radius, limit = CorcaParams(), np.array([0.438]), np.array([0.7])
     margin, clearance = params.orca.safety_margin_m, TH.robot_clearance_m
@@ -275,15 +295,23 @@ def test_the_squeeze_sheds_only_the_margins_that_scale_with_speed() -> None:
 
 
 def test_the_lane_change_steepens_only_where_the_slight_angle_would_not_clear_the_target() -> None:
-    from corca_env.policies.corca.planning import lane_change_angle
+    from corca_env.policies.corca.rules.overtaking import lane_change_angle
 
     direction, combined, passing = np.array([1.0, 0.0]), np.array([1.0]), np.array([True])
-    far = lane_change_angle(direction, np.array([[3.0, 0.0]]), combined, passing, 1.0, C)
+    far = lane_change_angle(
+        view(np.array([[3.0, 0.0]]), direction=direction, combined=combined), passing, 1.0, C
+    )
     assert far == C.overtake_angle_rad  # 1.2 m aside over 3 m ahead: 22 deg, the slight 30 do
     abreast = np.array([[1.0, 0.45]])  # a parked robot 1 m ahead, 0.45 m to the left
-    steep = lane_change_angle(direction, abreast, combined, passing, 1.0, C)
+    steep = lane_change_angle(
+        view(abreast, direction=direction, combined=combined), passing, 1.0, C
+    )
     assert steep == pytest.approx(math.atan2(0.45 + 1.0 + TH.overtake_clearance_m, 1.0))
-    right = lane_change_angle(direction, abreast, combined, passing, -1.0, C)
+    right = lane_change_angle(
+        view(abreast, direction=direction, combined=combined), passing, -1.0, C
+    )
     assert right == pytest.approx(math.atan2(-0.45 + 1.0 + TH.overtake_clearance_m, 1.0))
-    beside = lane_change_angle(direction, np.array([[0.01, 0.5]]), combined, passing, 1.0, C)
+    beside = lane_change_angle(
+        view(np.array([[0.01, 0.5]]), direction=direction, combined=combined), passing, 1.0, C
+    )
     assert beside == pytest.approx(math.pi / 2, abs=0.02)  # never more than square to the path

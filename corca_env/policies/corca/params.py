@@ -28,13 +28,13 @@ class RuleSwitches:
             with the smaller margins that speed needs, if that lets it move: on ``diff`` the
             tracking margin (NH-ORCA's, the speed limit times the control step), on ``omni``
             the safety margin and robot clearance in proportion to the speed
-            (:func:`~corca_env.policies.corca.policy.squeeze_margins`).
+            (:func:`~corca_env.policies.corca.rules.squeeze.squeeze_margins`).
         turn_guard: On ``diff``, refuse a turn that would sweep the own footprint into a
             neighbour's bounding disc and move along the own axis instead
-            (:mod:`.close_quarters`).
+            (:mod:`.rules.close_quarters`).
         brake_guard: On ``diff``, drive along the heading no faster than lets the robot stop,
             at its acceleration bound, before its footprint reaches a neighbour's disc
-            (:mod:`.close_quarters`).
+            (:mod:`.rules.close_quarters`).
     """
 
     right_priority: bool = True
@@ -69,7 +69,8 @@ class RuleThresholds:
             offset exceeds the combined ORCA radius plus this.
         overtake_angle_deg: The overtaker heads at least this far off its direction of travel, to
             the passing side; steeper (up to 90 deg) where this would not clear the target by
-            the combined radius plus ``overtake_clearance_m`` (:func:`.planning.lane_change_angle`).
+            the combined radius plus ``overtake_clearance_m``
+            (:func:`.rules.overtaking.lane_change_angle`).
         lane_offset_m: Keep-left lane, metres left of the line from where the goal was taken to it.
         lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
         lane_range_m: The lane is used while a robot that is not moving the same way is closer.

@@ -18,12 +18,37 @@ come with the robot's own observation.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
+from corca_env.policies.corca.params import RuleSwitches
+
 SWEEP_SAMPLES = 4
 """Headings checked along a turn (its end and evenly before it)."""
+
+
+class Motion(NamedTuple):
+    """What the guards read of ``n`` robots' own motion and bounds (all from their observations).
+
+    Attributes:
+        headings: ``(n,)``.
+        turn_rates: ``(n,)`` own turn rates now.
+        accels: ``(n,)`` own linear-acceleration bounds.
+        turn_accels: ``(n,)`` own turn-acceleration bounds.
+        max_speeds: ``(n,)`` the speed limits that normalize ``v``.
+        max_turn_rates: ``(n,)`` the turn-rate limits that normalize ``w``.
+        footprints: ``(n, 4)`` own footprint boxes.
+    """
+
+    headings: np.ndarray
+    turn_rates: np.ndarray
+    accels: np.ndarray
+    turn_accels: np.ndarray
+    max_speeds: np.ndarray
+    max_turn_rates: np.ndarray
+    footprints: np.ndarray
 
 
 @njit(cache=True)
@@ -84,14 +109,9 @@ def stopping_turn(rate: float, command: float, accel: float, dt: float) -> float
 def guard_turns(
     actions: np.ndarray,
     velocities: np.ndarray,
-    headings: np.ndarray,
-    turn_rates: np.ndarray,
-    turn_accels: np.ndarray,
-    max_speeds: np.ndarray,
-    max_turn_rates: np.ndarray,
+    motion: Motion,
     neighbors: np.ndarray,
     counts: np.ndarray,
-    footprints: np.ndarray,
     dt: float,
 ) -> np.ndarray:
     """``diff`` actions with the turns that would sweep into a neighbour replaced by axis moves.
@@ -103,26 +123,23 @@ def guard_turns(
     Args:
         actions: ``(n, 2)`` normalized ``(v, w)`` actions from the drive tracker.
         velocities: ``(n, 2)`` the wanted world-frame velocities those actions track.
-        headings: ``(n,)``.
-        turn_rates: ``(n,)`` own turn rates now.
-        turn_accels: ``(n,)`` own turn-acceleration bounds.
-        max_speeds: ``(n,)`` the speed limits that normalize ``v``.
-        max_turn_rates: ``(n,)`` the turn-rate limits that normalize ``w``.
+        motion: The robots' own motion and bounds.
         neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
         counts: ``(n,)`` valid neighbour rows.
-        footprints: ``(n, 4)`` own footprint boxes.
         dt: Control step.
     """
+    m = motion
     out = actions.copy()
     for i in range(actions.shape[0]):
-        command = actions[i, 1] * max_turn_rates[i]
+        command = actions[i, 1] * m.max_turn_rates[i]
         if command == 0.0:
             continue
-        turn = stopping_turn(turn_rates[i], command, turn_accels[i], dt)
-        if not sweeps_in(footprints[i], headings[i], turn, neighbors[i], counts[i]):
+        turn = stopping_turn(m.turn_rates[i], command, m.turn_accels[i], dt)
+        if not sweeps_in(m.footprints[i], m.headings[i], turn, neighbors[i], counts[i]):
             continue
-        along = velocities[i, 0] * math.cos(headings[i]) + velocities[i, 1] * math.sin(headings[i])
-        out[i, 0] = min(max(along / max_speeds[i], -1.0), 1.0)
+        heading = m.headings[i]
+        along = velocities[i, 0] * math.cos(heading) + velocities[i, 1] * math.sin(heading)
+        out[i, 0] = min(max(along / m.max_speeds[i], -1.0), 1.0)
         out[i, 1] = 0.0
     return out
 
@@ -161,14 +178,7 @@ def free_travel(
 
 @njit(cache=True)
 def guard_brakes(
-    actions: np.ndarray,
-    headings: np.ndarray,
-    max_speeds: np.ndarray,
-    accels: np.ndarray,
-    neighbors: np.ndarray,
-    counts: np.ndarray,
-    footprints: np.ndarray,
-    dt: float,
+    actions: np.ndarray, motion: Motion, neighbors: np.ndarray, counts: np.ndarray, dt: float
 ) -> np.ndarray:
     """``diff`` actions with the speed along the heading capped to what can stop in time.
 
@@ -177,25 +187,44 @@ def guard_brakes(
 
     Args:
         actions: ``(n, 2)`` normalized ``(v, w)`` actions.
-        headings: ``(n,)``.
-        max_speeds: ``(n,)`` the speed limits that normalize ``v``.
-        accels: ``(n,)`` own linear-acceleration bounds.
+        motion: The robots' own motion and bounds.
         neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
         counts: ``(n,)`` valid neighbour rows.
-        footprints: ``(n, 4)`` own footprint boxes.
         dt: Control step.
     """
+    m = motion
     out = actions.copy()
     for i in range(actions.shape[0]):
-        speed = actions[i, 0] * max_speeds[i]
+        speed = actions[i, 0] * m.max_speeds[i]
         if speed == 0.0:
             continue
         sign = 1.0 if speed > 0.0 else -1.0
-        free = free_travel(footprints[i], headings[i], sign, neighbors[i], counts[i])
+        free = free_travel(m.footprints[i], m.headings[i], sign, neighbors[i], counts[i])
         if free == math.inf:
             continue
-        a = accels[i]
+        a = m.accels[i]
         cap = a * (math.sqrt(dt * dt + 2.0 * max(free, 0.0) / a) - dt)
         if abs(speed) > cap:
-            out[i, 0] = sign * cap / max_speeds[i]
+            out[i, 0] = sign * cap / m.max_speeds[i]
     return out
+
+
+def guard_close_quarters(
+    rules: RuleSwitches,
+    actions: np.ndarray,
+    velocities: np.ndarray,
+    motion: Motion,
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    dt: float,
+) -> np.ndarray:
+    """``diff`` actions ``(n, 2)`` through the switched-on guards.
+
+    The turn guard first (it may replace a turn by a move along the axis), then the brake guard
+    (which caps that move too). Arguments as in :func:`guard_turns`.
+    """
+    if rules.turn_guard:
+        actions = guard_turns(actions, velocities, motion, neighbors, counts, dt)
+    if rules.brake_guard:
+        actions = guard_brakes(actions, motion, neighbors, counts, dt)
+    return actions

@@ -1,4 +1,4 @@
-"""The C-ORCA traffic rules as compiled functions of one robot's own view of its neighbours.
+"""What every C-ORCA rule shares: the neighbour relations, the rule constants, the rule state.
 
 Everything here is computed by robot ``i`` from its :class:`~corca_env.data_types.RobotObservation`
 alone. For neighbour ``j``: ``rel_pos = p_j - p_i``, ``rel_vel = v_i - v_j`` and the *direction of
@@ -25,7 +25,10 @@ Definitions (thresholds in :class:`~corca_env.policies.corca.params.RuleThreshol
 
 The functions take the thresholds as :class:`RuleConstants` (angles as radians and cosines),
 made once by :func:`constants`, so that the per-step team kernel and the tests call the very same
-compiled code.
+compiled code. Named tuples of arrays carry what the kernels pass around: :class:`RuleState` (one
+row per robot, kept between steps), :class:`Neighborhood` (one robot's view of its neighbours
+this step), :class:`World` (the known walls) and :class:`OrcaSettings`; numba compiles them as
+tuples, so naming the fields costs nothing at run time.
 """
 
 from __future__ import annotations
@@ -36,7 +39,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from corca_env.geometry import ray_segment_hit
 from corca_env.policies.corca.params import RuleSwitches, RuleThresholds
+from corca_env.policies.orca.velocity import compute_new_velocity
 
 RECIPROCAL_SHARE = 0.5
 """ORCA's reciprocal share of the avoidance (RVO2), the floor of every C-ORCA share."""
@@ -72,6 +77,110 @@ class RuleConstants(NamedTuple):
     squeeze_speed_mps: float
     squeeze_time_s: float
     robot_clearance_m: float
+
+
+class RuleState(NamedTuple):
+    """The rule state of ``n`` robots, one row each, kept between steps and updated in place.
+
+    Attributes:
+        lane_starts: ``(n, 2)`` where the keep-left lane of the current goal begins.
+        lane_goals: ``(n, 2)`` the goal that lane leads to (a new goal starts a new lane).
+        has_lane: ``(n,)`` bool, whether the lane fields are set.
+        blocked_s: ``(n,)`` how long the robot has been blocked (deadlock recovery).
+        yield_s: ``(n,)`` how long the robot still backs away (deadlock recovery).
+        squeeze_s: ``(n,)`` how long the squeeze still lasts.
+        yield_dirs: ``(n, 2)`` unit direction of the back-away manoeuvre.
+    """
+
+    lane_starts: np.ndarray
+    lane_goals: np.ndarray
+    has_lane: np.ndarray
+    blocked_s: np.ndarray
+    yield_s: np.ndarray
+    squeeze_s: np.ndarray
+    yield_dirs: np.ndarray
+
+
+def fresh_state(count: int) -> RuleState:
+    """Rule state for ``count`` robots before their first step."""
+    return RuleState(
+        lane_starts=np.zeros((count, 2)),
+        lane_goals=np.zeros((count, 2)),
+        has_lane=np.zeros(count, dtype=bool),
+        blocked_s=np.zeros(count),
+        yield_s=np.zeros(count),
+        squeeze_s=np.zeros(count),
+        yield_dirs=np.zeros((count, 2)),
+    )
+
+
+class Neighborhood(NamedTuple):
+    """One robot's view of its ``k`` perceived neighbours this step (module definitions).
+
+    Attributes:
+        position: ``(2,)`` own position, world frame.
+        velocity: ``(2,)`` own velocity.
+        direction: ``(2,)`` unit direction of travel.
+        radius: Own ORCA radius.
+        rel_pos: ``(k, 2)`` ``p_j - p_i``.
+        neighbor_vel: ``(k, 2)`` neighbour velocities.
+        combined: ``(k,)`` own ORCA radius plus each neighbour's (clearance included).
+        rel: ``(k, 6)`` the :func:`relations` table.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    direction: np.ndarray
+    radius: float
+    rel_pos: np.ndarray
+    neighbor_vel: np.ndarray
+    combined: np.ndarray
+    rel: np.ndarray
+
+
+class World(NamedTuple):
+    """The known walls, as segments (for the rules) and as ORCA's obstacle set.
+
+    Attributes:
+        segments: ``(m, 4)`` wall segments ``(ax, ay, bx, by)``.
+        vertices: Obstacle vertices (:class:`~corca_env.policies.orca.lines.ObstacleSet`).
+        links: Obstacle links, same.
+    """
+
+    segments: np.ndarray
+    vertices: np.ndarray
+    links: np.ndarray
+
+
+class OrcaSettings(NamedTuple):
+    """The ORCA core's numbers the kernels need (:class:`~corca_env.policies.orca.OrcaParams`)."""
+
+    neighbor_dist: float
+    max_neighbors: int
+    time_horizon: float
+    time_horizon_obst: float
+
+
+class OrcaProblem(NamedTuple):
+    """One robot's ORCA call: its state, its preferred velocity and the neighbours it avoids.
+
+    Attributes:
+        position: ``(2,)`` own position.
+        velocity: ``(2,)`` own velocity.
+        pref: ``(2,)`` preferred velocity.
+        radius: ORCA planning radius.
+        speed: Speed limit.
+        neighbors: ``(k, 5)`` neighbours, absolute positions.
+        shares: ``(k,)`` the own share of the avoidance per neighbour.
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    pref: np.ndarray
+    radius: float
+    speed: float
+    neighbors: np.ndarray
+    shares: np.ndarray
 
 
 class RuleFlags(NamedTuple):
@@ -213,108 +322,41 @@ def relations(
 
 
 @njit(cache=True)
-def overtake_targets(
-    rel: np.ndarray,
-    rel_pos: np.ndarray,
-    neighbor_vel: np.ndarray,
-    direction: np.ndarray,
-    pref_speed: float,
-    combined_radius: np.ndarray,
-    c: RuleConstants,
-) -> np.ndarray:
-    """Slower robots ahead in the own lane, moving the same way or standing (to be passed).
-
-    A standing robot ahead is passed like a slow one (on which side:
-    :func:`~corca_env.policies.corca.planning.passing_side`). "In the lane": lateral offset from
-    the line of travel below the combined radius plus ``overtake_clearance_m``; once it is larger
-    the lane change is done.
-    """
-    ex, ey = direction[0], direction[1]
-    out = np.zeros(rel_pos.shape[0], dtype=np.bool_)
+def nearest(rel_pos: np.ndarray, mask: np.ndarray) -> int:
+    """Index of the nearest neighbour among those where ``mask`` holds (-1 if none)."""
+    best, best_dist = -1, np.inf
     for j in range(rel_pos.shape[0]):
-        px, py = rel_pos[j, 0], rel_pos[j, 1]
-        slower = neighbor_vel[j, 0] * ex + neighbor_vel[j, 1] * ey <= pref_speed - c.slower_mps
-        in_lane = abs(-px * ey + py * ex) < combined_radius[j] + c.overtake_clearance_m
-        near = math.hypot(px, py) < c.overtake_range_m
-        ahead = px * ex + py * ey > 0.0
-        same_way = rel[j, SAME_DIRECTION] or rel[j, STANDING]
-        out[j] = same_way and ahead and slower and in_lane and near
-    return out
+        dist = math.hypot(rel_pos[j, 0], rel_pos[j, 1])
+        if mask[j] and dist < best_dist:
+            best, best_dist = j, dist
+    return best
 
 
 @njit(cache=True)
-def overtakers(
-    rel: np.ndarray,
-    rel_pos: np.ndarray,
-    neighbor_vel: np.ndarray,
-    own_vel: np.ndarray,
-    direction: np.ndarray,
-    pref_speed: float,
-    c: RuleConstants,
-) -> np.ndarray:
-    """Faster robots behind, moving the same way, closer than ``overtake_range_m``."""
-    ex, ey = direction[0], direction[1]
-    own_along = max(own_vel[0] * ex + own_vel[1] * ey, pref_speed)
-    out = np.zeros(rel_pos.shape[0], dtype=np.bool_)
-    for j in range(rel_pos.shape[0]):
-        faster = neighbor_vel[j, 0] * ex + neighbor_vel[j, 1] * ey >= own_along + c.slower_mps
-        near = math.hypot(rel_pos[j, 0], rel_pos[j, 1]) < c.overtake_range_m
-        out[j] = rel[j, SAME_DIRECTION] and rel[j, BEHIND] and faster and near
-    return out
+def free_distance(
+    position: np.ndarray, direction: np.ndarray, walls: np.ndarray, reach: float
+) -> float:
+    """Distance from ``position`` along the unit ``direction`` to the nearest wall (``reach`` max).
 
-
-@njit(cache=True)
-def responsibilities(
-    rel: np.ndarray, overtaken_by: np.ndarray, on: RuleFlags, c: RuleConstants
-) -> np.ndarray:
-    """Share of the avoidance this robot takes for each neighbour (ORCA line at ``v + share u``).
-
-    ``yield_share`` while in conflict with a crossing robot on the right (right priority) or with
-    an overtaker (overtaking), else ORCA's 0.5. Changing the share only inside a conflict and
-    never below 0.5 keeps the pair's shares summing to at least 1, so safety never rests on the
-    other robot alone (docs/decisions.md).
+    Args:
+        position: ``(2,)``.
+        direction: ``(2,)`` unit vector.
+        walls: ``(m, 4)`` segments ``(ax, ay, bx, by)``.
+        reach: Largest distance of interest.
     """
-    out = np.full(rel.shape[0], RECIPROCAL_SHARE)
-    for j in range(rel.shape[0]):
-        give_way = (on.right_priority and rel[j, ON_RIGHT]) or (on.overtaking and overtaken_by[j])
-        if rel[j, CONFLICT] and give_way:
-            out[j] = c.yield_share
-    return out
+    best = reach
+    for w in range(walls.shape[0]):
+        best = ray_segment_hit(position[0], position[1], direction[0], direction[1], walls[w], best)
+    return best
 
 
 @njit(cache=True)
-def lane_velocity(
-    position: np.ndarray,
-    lane_start: np.ndarray,
-    goal: np.ndarray,
-    offset_m: float,
-    lookahead_m: float,
-    speed: float,
-) -> np.ndarray:
-    """Preferred velocity pursuing a lane ``offset_m`` left of the line ``lane_start -> goal``.
-
-    The target is ``lookahead_m`` ahead along the line, shifted left by the offset; the offset
-    fades linearly over the last ``2 * lookahead_m`` so the lane ends at the goal itself.
-    """
-    length = math.hypot(goal[0] - lane_start[0], goal[1] - lane_start[1])
-    if length == 0.0 or speed == 0.0:
-        return unit(goal - position) * speed
-    ax, ay = (goal[0] - lane_start[0]) / length, (goal[1] - lane_start[1]) / length
-    s = (position[0] - lane_start[0]) * ax + (position[1] - lane_start[1]) * ay + lookahead_m
-    if s >= length:
-        return unit(goal - position) * speed
-    shift = offset_m * min(1.0, (length - s) / (2.0 * lookahead_m))
-    target = np.array([lane_start[0] + ax * s - ay * shift, lane_start[1] + ay * s + ax * shift])
-    return unit(target - position) * speed
-
-
-@njit(cache=True)
-def compass_yields(rel_pos: np.ndarray, deadband_m: float) -> bool:
-    """The deadlock-recovery convention: yield to a blocker lying east (else north) of oneself.
-
-    ``rel_pos = p_blocker - p_self``; the pair's two views are exact negatives, so exactly one
-    robot yields (outside the ``deadband_m`` edge). The order is a fixed total order of places,
-    so no cycle of robots can each wait for the next (the circular four-way case).
-    """
-    dx, dy = rel_pos[0], rel_pos[1]
-    return dx > 0.0 if abs(dx) > deadband_m else dy > 0.0
+def solve(problem: OrcaProblem, world: World, orca: OrcaSettings, dt: float) -> np.ndarray:
+    """ORCA's new velocity ``(2,)`` for ``problem`` (``orca.velocity.compute_new_velocity``)."""
+    p = problem
+    vx, vy = compute_new_velocity(
+        p.position, p.velocity, p.pref, p.radius, p.speed, p.neighbors, p.shares, world.vertices,
+        world.links, orca.neighbor_dist, orca.max_neighbors, orca.time_horizon,
+        orca.time_horizon_obst, dt,
+    )  # fmt: skip
+    return np.array([vx, vy])

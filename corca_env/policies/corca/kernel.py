@@ -1,0 +1,234 @@
+"""The compiled C-ORCA step for a team: the rules of :mod:`.rules`, composed, around ORCA.
+
+Each row is one robot and is computed from that row's own state, goal and perceived neighbours
+alone (plus its own :class:`~.rules.base.RuleState`), so the team kernel is exactly ``n``
+decentralized controllers. Per robot and step: classify the neighbours, set the shares (right
+priority, overtaking), shape the preferred velocity (keep-left lane, overtaking lane change,
+left turn) unless it is backing away (deadlock recovery), solve ORCA with those shares
+(squeeze), then advance deadlock recovery.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from corca_env.policies.corca.rules import keep_left, left_turn, overtaking, recovery, squeeze
+from corca_env.policies.corca.rules import right_priority as right
+from corca_env.policies.corca.rules.base import (
+    RECIPROCAL_SHARE,
+    Neighborhood,
+    OrcaProblem,
+    OrcaSettings,
+    RuleConstants,
+    RuleFlags,
+    RuleState,
+    World,
+    relations,
+    unit,
+)
+
+
+class Team(NamedTuple):
+    """The per-robot inputs of one team step, row ``i`` for robot ``i``.
+
+    Attributes:
+        positions: ``(n, 2)`` world frame.
+        velocities: ``(n, 2)`` world frame.
+        goals: ``(n, 2)``.
+        headings: ``(n,)``, the direction of travel when there is no goal velocity.
+        at_goal: ``(n,)`` bool.
+        pref0s: ``(n, 2)`` goal-seeking preferred velocities.
+        max_speeds: ``(n,)``.
+        radii: ``(n,)`` ORCA planning radii.
+        squeeze_radii: ``(n,)`` ORCA planning radii at ``squeeze_speed_mps``.
+        squeeze_cuts: ``(n,)`` how much of ``robot_clearance_m`` each robot sheds from its
+            neighbours' radii while squeezing (the share that scales with speed).
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    goals: np.ndarray
+    headings: np.ndarray
+    at_goal: np.ndarray
+    pref0s: np.ndarray
+    max_speeds: np.ndarray
+    radii: np.ndarray
+    squeeze_radii: np.ndarray
+    squeeze_cuts: np.ndarray
+
+
+@njit(cache=True)
+def responsibilities(
+    rel: np.ndarray, overtaken_by: np.ndarray, on: RuleFlags, c: RuleConstants
+) -> np.ndarray:
+    """Share of the avoidance this robot takes for each neighbour (ORCA line at ``v + share u``).
+
+    ORCA's 0.5, raised to ``yield_share`` by the switched-on give-way rules
+    (:func:`.right_priority.give_way`, :func:`.overtaking.give_way`).
+    """
+    out = np.full(rel.shape[0], RECIPROCAL_SHARE)
+    if on.right_priority:
+        right.give_way(out, rel, c)
+    if on.overtaking:
+        overtaking.give_way(out, rel, overtaken_by, c)
+    return out
+
+
+@njit(cache=True)
+def shape_preference(
+    pref0: np.ndarray,
+    goal: np.ndarray,
+    lane_start: np.ndarray,
+    nb: Neighborhood,
+    overtaken_by: np.ndarray,
+    walls: np.ndarray,
+    time_horizon: float,
+    on: RuleFlags,
+    c: RuleConstants,
+) -> np.ndarray:
+    """Apply keep-left, overtaking and left-turn to the goal-seeking preferred velocity.
+
+    ``walls`` are the known ``(m, 4)`` segments (the passing side).
+    """
+    speed = math.hypot(pref0[0], pref0[1])
+    overtaken = bool(overtaken_by.any())
+    pref = pref0.copy()
+    if overtaken or (on.keep_left and keep_left.others_near(nb, c)):
+        pref = keep_left.lane_velocity(
+            nb.position, lane_start, goal, c.lane_offset_m, c.lane_lookahead_m, speed
+        )
+    passing = np.zeros(nb.rel_pos.shape[0], dtype=np.bool_)
+    if on.overtaking:
+        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, c)
+    if on.left_turn:
+        pref = left_turn.turn_left(nb, pref, passing, time_horizon, c)
+    return pref
+
+
+@njit(cache=True)
+def plan_preferences(
+    team: Team,
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    walls: np.ndarray,
+    dt: float,
+    time_horizon: float,
+    on: RuleFlags,
+    c: RuleConstants,
+    state: RuleState,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per robot: classify the neighbours, set the shares and shape the preferred velocity.
+
+    Args:
+        team: The robots' inputs.
+        neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
+        counts: ``(n,)`` valid neighbour rows.
+        walls: ``(m, 4)`` known wall segments ``(ax, ay, bx, by)``.
+        dt: Control step, seconds (advances the yield clock).
+        time_horizon: ORCA's agent time horizon (the conflict test's).
+        on: Rule switches.
+        c: Rule thresholds.
+        state: Rule state, updated in place.
+
+    Returns:
+        ``(prefs (n, 2), shares (n, K), directions (n, 2))``.
+    """
+    n, width = neighbors.shape[0], neighbors.shape[1]
+    prefs = np.empty((n, 2))
+    shares = np.full((n, width), 0.5)
+    directions = np.empty((n, 2))
+    for i in range(n):
+        m = counts[i]
+        rel_pos = np.ascontiguousarray(neighbors[i, :m, 0:2])
+        neighbor_vel = np.ascontiguousarray(neighbors[i, :m, 2:4])
+        combined = team.radii[i] + neighbors[i, :m, 4]
+        position, velocity, goal = team.positions[i], team.velocities[i], team.goals[i]
+        direction = unit(team.pref0s[i])
+        if direction[0] == 0.0 and direction[1] == 0.0:
+            direction = np.array([math.cos(team.headings[i]), math.sin(team.headings[i])])
+        keep_left.renew_lane(state, i, position, goal)
+        rel = relations(rel_pos, neighbor_vel, velocity, direction, combined, time_horizon, c)
+        nb = Neighborhood(
+            position, velocity, direction, team.radii[i], rel_pos, neighbor_vel, combined, rel
+        )
+        overtaken_by = np.zeros(m, dtype=np.bool_)
+        if on.overtaking:
+            pref_speed = math.hypot(team.pref0s[i, 0], team.pref0s[i, 1])
+            overtaken_by = overtaking.overtakers(nb, pref_speed, c)
+        shares[i, :m] = responsibilities(rel, overtaken_by, on, c)
+        if state.yield_s[i] > 0.0:
+            prefs[i] = recovery.back_away(state, i, team.max_speeds[i], dt, c)
+        else:
+            prefs[i] = shape_preference(
+                team.pref0s[i], goal, state.lane_starts[i], nb, overtaken_by, walls,
+                time_horizon, on, c,
+            )  # fmt: skip
+        directions[i] = direction
+    return prefs, shares, directions
+
+
+@njit(cache=True)
+def corca_velocities(
+    team: Team,
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    world: World,
+    orca: OrcaSettings,
+    dt: float,
+    on: RuleFlags,
+    c: RuleConstants,
+    state: RuleState,
+) -> np.ndarray:
+    """One C-ORCA step for ``n`` robots: :func:`plan_preferences`, ORCA, deadlock recovery.
+
+    Every perceived neighbour is seen ``robot_clearance_m`` larger than perceived.
+
+    Args:
+        team: The robots' inputs.
+        neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
+        counts: ``(n,)`` valid neighbour rows.
+        world: The known walls.
+        orca: ORCA's numbers.
+        dt: Control step, seconds.
+        on: Rule switches.
+        c: Rule thresholds.
+        state: Rule state, updated in place.
+
+    Returns:
+        ``(n, 2)`` new world-frame velocities.
+    """
+    neighbors = neighbors.copy()
+    neighbors[:, :, 4] += c.robot_clearance_m
+    prefs, shares, directions = plan_preferences(
+        team, neighbors, counts, world.segments, dt, orca.time_horizon, on, c, state
+    )
+    new = np.empty((team.positions.shape[0], 2))
+    for i in range(team.positions.shape[0]):
+        m = counts[i]
+        absolute = neighbors[i, :m].copy()
+        absolute[:, 0] += team.positions[i, 0]
+        absolute[:, 1] += team.positions[i, 1]
+        tight = absolute
+        if team.squeeze_cuts[i] > 0.0:
+            tight = absolute.copy()
+            tight[:, 4] -= team.squeeze_cuts[i]
+        position, velocity, speed = team.positions[i], team.velocities[i], team.max_speeds[i]
+        full = OrcaProblem(
+            position, velocity, prefs[i], team.radii[i], speed, absolute, shares[i, :m]
+        )
+        slow = OrcaProblem(
+            position, velocity, prefs[i], team.squeeze_radii[i], min(speed, c.squeeze_speed_mps),
+            tight, shares[i, :m],
+        )  # fmt: skip
+        new[i] = squeeze.plan(full, slow, i, world, orca, dt, on, c, state)
+    if on.deadlock_recovery:
+        progress = recovery.Progress(
+            team.positions, team.at_goal, team.pref0s, team.velocities, new, directions,
+            team.radii,
+        )  # fmt: skip
+        recovery.advance_recovery(progress, neighbors, counts, world.segments, dt, c, state)
+    return new
