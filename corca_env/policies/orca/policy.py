@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -11,12 +11,11 @@ from corca_env.data_types import ObservationBatch, RobotObservation
 from corca_env.policies.drive import (
     tracking_error_bound,
     velocities_to_actions,
-    velocity_to_action,
 )
 from corca_env.policies.goal_seek import preferred_velocities, routed_velocities
 from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.params import OrcaParams
-from corca_env.policies.orca.velocity import compute_new_velocities, compute_velocity
+from corca_env.policies.orca.velocity import check_responsibility, compute_new_velocities
 
 
 def planning_radius(
@@ -66,14 +65,121 @@ def seek_velocities(
     )  # fmt: skip
 
 
+class OrcaController:
+    """ORCA towards the goal for ``n`` independent robots, one row each (a robot: a team of one).
+
+    Each step, per robot and from its own row of the :class:`ObservationBatch` only: the
+    preferred velocity from goal seeking (plus the optional perturbation, from that robot's own
+    seeded generator), then ORCA's new velocity from the robot's own state, its perceived
+    neighbours and the known walls
+    (:func:`~corca_env.policies.orca.velocity.compute_new_velocities`), then the drive action.
+    The ORCA radius is the robot's radius (or ``params.radius``) plus ``params.safety_margin_m``,
+    plus the tracking-error margin on ``diff``. The wall obstacle set is rebuilt only when the
+    known walls change.
+
+    Args:
+        params: ORCA settings.
+    """
+
+    def __init__(self, params: OrcaParams) -> None:
+        self.params = params
+        self._walls = WallCache()
+        self._rngs: list[np.random.Generator] = []
+        self.reset([0])  # deterministic until reset(seeds) reseeds it
+
+    def reset(self, seeds: Sequence[int | None]) -> None:
+        """One perturbation generator per row, seeded; forget the cached walls."""
+        self._rngs = [np.random.default_rng(seed) for seed in seeds]
+        self._walls.clear()
+
+    def _speeds_and_radii(self, batch: ObservationBatch) -> tuple[np.ndarray, np.ndarray]:
+        p = self.params
+        n = len(batch.agents)
+        max_speeds = np.full(n, p.max_speed) if p.max_speed is not None else batch.max_speeds_mps
+        return max_speeds, planning_radius(p, batch.radii_m, max_speeds, batch.drive, batch.dt_s)
+
+    def preferred_velocities(
+        self, batch: ObservationBatch, rows: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Goal-seeking preferred velocities ``(n, 2)``, perturbed when switched on.
+
+        Args:
+            batch: The robots' own observations.
+            rows: Which generators the batch's rows use (``None``: all, in order).
+        """
+        p = self.params
+        max_speeds, radii = self._speeds_and_radii(batch)
+        pref = seek_velocities(
+            p, batch.positions_world, batch.goals_world, max_speeds, radii, batch.radii_m,
+            batch.walls, batch.walls_near,
+        )  # fmt: skip
+        if p.perturbation_mps > 0.0:
+            order = range(len(pref)) if rows is None else rows
+            for i, row in enumerate(order):
+                rng = self._rngs[row]
+                angle = rng.uniform(0.0, 2.0 * math.pi)
+                pref[i] += rng.uniform(0.0, p.perturbation_mps) * np.array(
+                    [math.cos(angle), math.sin(angle)]
+                )
+        return pref
+
+    def velocities(
+        self,
+        batch: ObservationBatch,
+        prefs: np.ndarray | None = None,
+        shares: np.ndarray | None = None,
+        rows: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """ORCA's new world-frame velocities ``(n, 2)`` (before drive tracking).
+
+        Args:
+            batch: The robots' own observations.
+            prefs: ``(n, 2)`` preferred velocities; ``None``: :meth:`preferred_velocities`.
+            shares: ``(n, K)`` share of the avoidance per perceived neighbour (``None``: 0.5).
+            rows: As in :meth:`preferred_velocities`.
+        """
+        p = self.params
+        max_speeds, radii = self._speeds_and_radii(batch)
+        pref = self.preferred_velocities(batch, rows) if prefs is None else prefs
+        states = np.column_stack(
+            (batch.positions_world, batch.velocities_world, pref, radii, max_speeds)
+        )
+        neighbors = batch.neighbors.copy()
+        neighbors[:, :, :2] += batch.positions_world[:, None, :]
+        obstacles = self._walls.get(batch.walls)
+        return compute_new_velocities(
+            states,
+            neighbors,
+            batch.neighbor_counts,
+            np.full(neighbors.shape[:2], 0.5) if shares is None else shares,
+            obstacles.vertices,
+            obstacles.links,
+            p.neighbor_dist,
+            p.max_neighbors,
+            p.time_horizon,
+            p.time_horizon_obst,
+            batch.dt_s,
+        )
+
+    def act(self, batch: ObservationBatch, rows: np.ndarray | None = None) -> np.ndarray:
+        """Normalized actions ``(n, 2)``: :meth:`velocities`, tracked on the drive."""
+        return velocities_to_actions(
+            self.velocities(batch, rows=rows),
+            batch.headings_rad,
+            batch.max_speeds_mps,
+            batch.max_turn_rates_radps,
+            batch.max_turn_accels_radps2,
+            batch.dt_s,
+            batch.drive,
+        )
+
+
 class OrcaPolicy:
     """Holonomic ORCA towards the goal, tracked on the robot's drive (:mod:`.drive`).
 
-    Each step: preferred velocity from goal seeking (plus the optional seeded perturbation),
-    ORCA's new velocity from the robot's own state, its perceived neighbours and the known wall
-    segments, then the drive action. The ORCA radius is the robot's radius (or
-    ``params.radius``) plus ``params.safety_margin_m``, plus the tracking-error margin on
-    ``diff``. The wall obstacle set is rebuilt only when the observed walls change.
+    An :class:`OrcaController` of one row fed a team of one
+    (:meth:`~corca_env.data_types.ObservationBatch.of`), so it computes exactly what
+    :class:`OrcaBatchPolicy` computes for that robot.
 
     Args:
         params: ORCA settings; defaults to :class:`OrcaParams`'s.
@@ -81,18 +187,15 @@ class OrcaPolicy:
 
     def __init__(self, params: OrcaParams | None = None) -> None:
         self.params = params if params is not None else OrcaParams()
-        self._rng = np.random.default_rng(0)  # deterministic until reset(seed) reseeds it
-        self._walls = WallCache()
+        self._controller = OrcaController(self.params)
 
     def reset(self, seed: int | None = None) -> None:
         """Reseed the perturbation generator and forget the cached walls."""
-        self._rng = np.random.default_rng(seed)
-        self._walls.clear()
+        self._controller.reset([seed])
 
     def act(self, observation: RobotObservation) -> np.ndarray:
         """Normalized action, shape ``(2,)``, in ``[-1, 1]``."""
-        velocity = self.desired_velocity(observation)
-        return velocity_to_action(velocity, observation)
+        return self._controller.act(ObservationBatch.of(observation))[0]
 
     def desired_velocity(
         self,
@@ -106,64 +209,28 @@ class OrcaPolicy:
             observation: This robot's own observation.
             pref_velocity: Preferred velocity; ``None`` seeks the goal (plus the perturbation).
             responsibility: Share of the avoidance per perceived neighbour (``None``: 0.5 each).
+
+        Raises:
+            ValueError: On a responsibility of the wrong shape or outside ``[0, 1]``.
         """
-        p = self.params
-        max_speed = p.max_speed if p.max_speed is not None else observation.max_speed_mps
-        radius = float(
-            planning_radius(
-                p, np.array([observation.radius_m]), np.array([max_speed]), observation.drive,
-                observation.dt_s,
-            )[0]
-        )  # fmt: skip
-        position = np.asarray(observation.position_world, dtype=np.float64)
+        batch = ObservationBatch.of(observation)
+        prefs = None
         if pref_velocity is not None:
-            pref = np.asarray(pref_velocity, dtype=np.float64)
-        else:
-            pref = self.goal_velocity(observation)
-        neighbors = np.array(observation.neighbors, dtype=np.float64).reshape(-1, 5)
-        neighbors[:, :2] += position
-        return compute_velocity(
-            position,
-            observation.velocity_world,
-            pref,
-            radius,
-            max_speed,
-            neighbors,
-            self._walls.get(observation.walls),
-            p,
-            observation.dt_s,
-            responsibility=responsibility,
-        )
+            prefs = np.asarray(pref_velocity, dtype=np.float64).reshape(1, 2)
+        count = batch.neighbors.shape[1]
+        shares = check_responsibility(responsibility, count).reshape(1, count)
+        return self._controller.velocities(batch, prefs, shares)[0]
 
     def goal_velocity(self, observation: RobotObservation) -> np.ndarray:
         """Preferred velocity: full speed to the goal, slowing inside ``slowdown_dist_m``."""
-        p = self.params
-        max_speed = p.max_speed if p.max_speed is not None else observation.max_speed_mps
-        radius = np.array([observation.radius_m])
-        speeds = np.array([max_speed])
-        pref = seek_velocities(
-            p,
-            np.asarray(observation.position_world, dtype=np.float64).reshape(1, 2),
-            np.asarray(observation.goal_world, dtype=np.float64).reshape(1, 2),
-            speeds,
-            planning_radius(p, radius, speeds, observation.drive, observation.dt_s),
-            radius,
-            observation.walls,
-        )[0]
-        if p.perturbation_mps > 0.0:
-            angle = self._rng.uniform(0.0, 2.0 * math.pi)
-            pref += self._rng.uniform(0.0, p.perturbation_mps) * np.array(
-                [math.cos(angle), math.sin(angle)]
-            )
-        return pref
+        return self._controller.preferred_velocities(ObservationBatch.of(observation))[0]
 
 
 class OrcaBatchPolicy:
     """ORCA for a whole team in one compiled call: one independent controller per row.
 
     Row ``i``'s velocity comes from row ``i`` of the :class:`ObservationBatch` alone (its own
-    state, goal and perceived neighbours) through
-    :func:`~corca_env.policies.orca.velocity.compute_new_velocities`, so it equals what
+    state, goal and perceived neighbours) through :class:`OrcaController`, so it equals what
     :class:`OrcaPolicy` computes for that robot. The walls are the known map; ORCA only uses
     edges within ``time_horizon_obst * max_speed + radius``, which lie within the robot's wall
     range whenever that range is larger (5 m against about 2 m by default).
@@ -174,56 +241,19 @@ class OrcaBatchPolicy:
 
     def __init__(self, params: OrcaParams | None = None) -> None:
         self.params = params if params is not None else OrcaParams()
-        self._singles: dict[str, OrcaPolicy] = {}
-        self._walls = WallCache()
+        self._controller = OrcaController(self.params)
+        self._agents: tuple[str, ...] = ()
+        self._rows: dict[str, int] = {}
 
     def reset(self, seeds: Mapping[str, int | None]) -> None:
         """One seeded perturbation generator per agent (used only when perturbation is on)."""
-        self._singles = {agent: OrcaPolicy(self.params) for agent in seeds}
-        for agent, seed in seeds.items():
-            self._singles[agent].reset(seed)
-        self._walls.clear()
+        self._agents = tuple(seeds)
+        self._rows = {agent: i for i, agent in enumerate(self._agents)}
+        self._controller.reset(list(seeds.values()))
 
     def act_batch(self, batch: ObservationBatch) -> np.ndarray:
         """Normalized actions ``(n, 2)``, row ``i`` for ``batch.agents[i]``."""
-        p = self.params
-        n = len(batch.agents)
-        max_speeds = np.full(n, p.max_speed) if p.max_speed is not None else batch.max_speeds_mps
-        radii = planning_radius(p, batch.radii_m, max_speeds, batch.drive, batch.dt_s)
-        if p.perturbation_mps > 0.0:
-            pref = np.stack(
-                [self._singles[a].goal_velocity(batch.row(i)) for i, a in enumerate(batch.agents)]
-            )
-        else:
-            pref = seek_velocities(
-                p, batch.positions_world, batch.goals_world, max_speeds, radii, batch.radii_m,
-                batch.walls, batch.walls_near,
-            )  # fmt: skip
-        states = np.column_stack(
-            (batch.positions_world, batch.velocities_world, pref, radii, max_speeds)
-        )
-        neighbors = batch.neighbors.copy()
-        neighbors[:, :, :2] += batch.positions_world[:, None, :]
-        obstacles = self._walls.get(batch.walls)
-        velocities = compute_new_velocities(
-            states,
-            neighbors,
-            batch.neighbor_counts,
-            np.full(neighbors.shape[:2], 0.5),
-            obstacles.vertices,
-            obstacles.links,
-            p.neighbor_dist,
-            p.max_neighbors,
-            p.time_horizon,
-            p.time_horizon_obst,
-            batch.dt_s,
-        )
-        return velocities_to_actions(
-            velocities,
-            batch.headings_rad,
-            batch.max_speeds_mps,
-            batch.max_turn_rates_radps,
-            batch.max_turn_accels_radps2,
-            batch.dt_s,
-            batch.drive,
-        )
+        rows = None
+        if batch.agents != self._agents:
+            rows = np.array([self._rows[a] for a in batch.agents], dtype=np.int64)
+        return self._controller.act(batch, rows)

@@ -258,7 +258,7 @@ def compute_velocity(
         float(radius),
         float(max_speed),
         rows,
-        _responsibility(responsibility, len(rows)),
+        check_responsibility(responsibility, len(rows)),
         obstacle_set.vertices,
         obstacle_set.links,
         params.neighbor_dist,
@@ -298,7 +298,7 @@ def compute_lines(
         float(radius),
         float(max_speed),
         rows,
-        _responsibility(responsibility, len(rows)),
+        check_responsibility(responsibility, len(rows)),
         obstacle_set.vertices,
         obstacle_set.links,
         params.neighbor_dist,
@@ -314,7 +314,8 @@ def _as_obstacle_set(obstacles: Sequence[ArrayLike] | ObstacleSet) -> ObstacleSe
     return obstacles if isinstance(obstacles, ObstacleSet) else ObstacleSet.from_polygons(obstacles)
 
 
-def _responsibility(responsibility: ArrayLike | None, count: int) -> np.ndarray:
+def check_responsibility(responsibility: ArrayLike | None, count: int) -> np.ndarray:
+    """Shares ``(count,)`` in ``[0, 1]`` (``None``: RVO2's 0.5 each), or ``ValueError``."""
     if responsibility is None:
         return np.full(count, 0.5)
     shares = np.asarray(responsibility, dtype=np.float64).reshape(-1)
