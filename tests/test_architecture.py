@@ -146,14 +146,6 @@ MAX_PARAMETERS = 10
 # (take it off the list). RVO2's obstacle routine keeps its shape: it mirrors RVO2's
 # computeNewVelocity argument for argument so the differential test reads line by line.
 WIDE_FUNCTIONS = {
-    ("policies/corca/close_quarters.py", "guard_turns"): 11,
-    ("policies/corca/planning.py", "shape_preference"): 16,
-    ("policies/corca/planning.py", "plan_preferences"): 18,
-    ("policies/corca/planning.py", "advance_recovery"): 14,
-    ("policies/corca/planning.py", "squeezed"): 13,
-    ("policies/corca/planning.py", "corca_velocities"): 23,
-    ("policies/corca/policy.py", "guard_close_quarters"): 13,
-    ("policies/corca/policy.py", "velocities"): 14,
     ("policies/orca/lines.py", "add_agent_lines"): 12,
     ("policies/orca/velocity.py", "build_lines"): 13,
     ("policies/orca/velocity.py", "compute_new_velocity"): 14,
