@@ -26,6 +26,9 @@ from corca_env.physics.robot import (
     track_setpoints,
 )
 
+HISTORY_BLOCK_STEPS = 1024
+"""Actions kept for replaying copies are stacked into one array per this many steps."""
+
 ROBOT_TYPE = 1
 WALL_TYPE = 2
 _NO_COLLISION = pymunk.ShapeFilter(categories=0, mask=0)
@@ -55,7 +58,9 @@ class World:
             np.array(max_speeds_mps, dtype=float), robot, sim,
         )  # fmt: skip
         self._history: list[np.ndarray | int] = []
-        """Every :meth:`step`'s actions (arrays) and :meth:`disable`'s robot (ints), in order."""
+        """The commands so far, in order: ``(k, N, 2)`` blocks of :meth:`step` actions and
+        :meth:`disable`'s robots (ints). The open block grows in :attr:`_recent`."""
+        self._recent: list[np.ndarray] = []
         self.robot = robot
         self.sim = sim
         self.num_robots = len(starts)
@@ -82,16 +87,23 @@ class World:
         self._states = self._io.states[: self.num_robots]
 
     def __getstate__(self) -> dict[str, object]:
-        return {"init": self._init_args, "history": self._history}
+        self._history += self._flushed()  # same commands, one block more: replays alike
+        return {"init": self._init_args, "history": list(self._history)}
 
     def __setstate__(self, state: dict[str, object]) -> None:
         init, history = state["init"], state["history"]
         self.__init__(*init)  # type: ignore[misc]
         for op in history:  # type: ignore[attr-defined]
             if isinstance(op, np.ndarray):
-                self.step(op)
+                for actions in op:
+                    self.step(actions)
             else:
                 self.disable(op)
+
+    def _flushed(self) -> list[np.ndarray]:
+        """The open block of actions as one ``(k, N, 2)`` array (none if empty); starts anew."""
+        block, self._recent = self._recent, []
+        return [np.stack(block)] if block else []
 
     def _add_walls(self, walls: np.ndarray) -> None:
         for a, b in walls:
@@ -151,7 +163,9 @@ class World:
 
     def step(self, actions: np.ndarray) -> list[ContactEvent]:
         """Track the normalized ``actions`` ``(N, 2)`` for one control step; return new contacts."""
-        self._history.append(np.array(actions, dtype=np.float64))
+        self._recent.append(np.array(actions, dtype=np.float64))
+        if len(self._recent) == HISTORY_BLOCK_STEPS:  # one array per block: 4.6 MB per hour
+            self._history += self._flushed()
         self.events = []
         setpoints = actions_to_setpoints(actions, self.robot.drive, self.limits)
         dt = self.sim.dt_s / self.sim.substeps
@@ -174,7 +188,7 @@ class World:
 
     def disable(self, robot: int) -> None:
         """Take a robot out of play: it stops and no longer collides (``remove`` finish mode)."""
-        self._history.append(int(robot))
+        self._history += [*self._flushed(), int(robot)]
         body = self._bodies[robot]
         for shape in body.shapes:
             shape.filter = _NO_COLLISION

@@ -44,3 +44,16 @@ def test_copy_right_after_contact_continues_identically(how: str, seed: int) -> 
             break
     assert touching_steps > 0
     assert env.episode_summary() == twin.episode_summary()
+
+
+def test_a_copy_of_a_copy_taken_later_still_replays_every_step() -> None:
+    env = _drive_to_contact(0)
+    first = pickle.loads(pickle.dumps(env))  # flushes the open block of the original
+    rng = np.random.default_rng(7)
+    for _ in range(30):
+        actions = rng.uniform(-1, 1, (len(env.agents), 2))
+        env.step_array(actions)
+        first.step_array(actions.copy())
+    second = pickle.loads(pickle.dumps(env))  # must hold the steps before and after the first
+    np.testing.assert_array_equal(second.frame().poses, env.frame().poses)
+    np.testing.assert_array_equal(first.frame().poses, env.frame().poses)
