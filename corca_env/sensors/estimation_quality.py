@@ -7,24 +7,52 @@ sonar cannot see through walls, exact perception can); ``recall_2p5m_all`` count
 also those behind walls. Errors are those of matched pairs (so they are capped by ``match_m``:
 read them with the recall and ghost rate beside them); a ghost is an estimate that matched no
 robot.
+
+One step of every robot is one compiled call (:func:`score_step`).
 """
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
-from corca_env.geometry import segments_cross
+# counters accumulated by score_step
+NEAR, NEAR_ALL, FOUND, FOUND_ALL, GHOSTS, ROBOT_STEPS = range(6)
+NUM_COUNTERS = 6
 
 
-def match_step(
+@numba.njit(cache=True)
+def _blocked(ax: float, ay: float, bx: float, by: float, walls: np.ndarray) -> bool:
+    """Whether the segment ``a``-``b`` properly crosses any of ``walls`` ``(W, 4)``."""
+    for w in range(walls.shape[0]):
+        px, py, qx, qy = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
+        d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
+        d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
+        d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
+        d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
+        if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def score_step(
     positions: np.ndarray,
     velocities: np.ndarray,
     active: np.ndarray,
     table: np.ndarray,
     counts: np.ndarray,
-    match_m: float = 0.5,
-) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Greedy nearest matching of every robot's estimates to the true other robots.
+    walls: np.ndarray,
+    recall_range_m: float,
+    match_m: float,
+    counters: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Match and score one step of every robot; add to ``counters`` in place.
+
+    Greedy matching: the closest (estimate, robot) pair of those still both unmatched, ties to
+    the lower estimate then robot index, until the closest left is farther than ``match_m``.
 
     Args:
         positions: ``(N, 2)`` true centres.
@@ -32,38 +60,79 @@ def match_step(
         active: ``(N,)`` robots that take part (inactive ones are neither observers nor truth).
         table: ``(N, K, 5)`` estimates ``(rel_px, rel_py, vx, vy, radius)``.
         counts: ``(N,)`` estimates per robot.
+        walls: ``(W, 4)`` known walls (line of sight for recall).
+        recall_range_m: True neighbours within this centre distance count for recall.
         match_m: Largest centre distance of a match.
+        counters: ``(NUM_COUNTERS,)`` int64 totals (``NEAR`` ... ``ROBOT_STEPS``), in place.
 
     Returns:
-        For each robot (empty arrays for inactive ones): ``(pairs (M, 2) [estimate, robot],
-        position errors (M,), velocity errors (M,))``.
+        ``(position errors, velocity errors)`` of this step's matched pairs.
     """
-    out = []
-    for i in range(len(positions)):
-        k = int(counts[i]) if active[i] else 0
-        others = np.flatnonzero(active & (np.arange(len(positions)) != i))
-        if k == 0 or len(others) == 0:
-            out.append((np.zeros((0, 2), dtype=np.int64), np.zeros(0), np.zeros(0)))
+    n = positions.shape[0]
+    width = table.shape[1]
+    gaps = np.empty((width, n))
+    used_e = np.zeros(width, dtype=np.bool_)
+    used_r = np.zeros(n, dtype=np.bool_)
+    matched = np.zeros(n, dtype=np.bool_)
+    total = 0
+    for i in range(n):
+        if active[i]:
+            total += min(int(counts[i]), n - 1)
+    pos_err = np.empty(total)
+    vel_err = np.empty(total)
+    m = 0
+    for i in range(n):
+        if not active[i]:
             continue
-        est = positions[i] + table[i, :k, :2]
-        gaps = np.linalg.norm(est[:, None, :] - positions[None, others, :], axis=2)
-        pairs, pos_err, vel_err = [], [], []
-        used_e, used_r = np.zeros(k, dtype=bool), np.zeros(len(others), dtype=bool)
-        for flat in np.argsort(gaps, axis=None, kind="stable"):
-            e, r = divmod(int(flat), len(others))
-            if gaps[e, r] > match_m:
-                break
-            if used_e[e] or used_r[r]:
+        counters[ROBOT_STEPS] += 1
+        k = int(counts[i])
+        used_r[:] = False
+        matched[:] = False
+        others = 0
+        for j in range(n):
+            if active[j] and j != i:
+                others += 1
+        pairs = 0
+        if k > 0 and others > 0:
+            for e in range(k):
+                used_e[e] = False
+                ex = positions[i, 0] + table[i, e, 0]
+                ey = positions[i, 1] + table[i, e, 1]
+                for j in range(n):
+                    if active[j] and j != i:
+                        gx, gy = ex - positions[j, 0], ey - positions[j, 1]
+                        gaps[e, j] = math.sqrt(gx * gx + gy * gy)
+            while True:
+                best, best_e, best_j = math.inf, -1, -1
+                for e in range(k):
+                    if used_e[e]:
+                        continue
+                    for j in range(n):
+                        if active[j] and j != i and not used_r[j] and gaps[e, j] < best:
+                            best, best_e, best_j = gaps[e, j], e, j
+                if best_e < 0 or best > match_m:
+                    break
+                used_e[best_e] = used_r[best_j] = matched[best_j] = True
+                pos_err[m] = best
+                vx = table[i, best_e, 2] - velocities[best_j, 0]
+                vy = table[i, best_e, 3] - velocities[best_j, 1]
+                vel_err[m] = math.sqrt(vx * vx + vy * vy)
+                m += 1
+                pairs += 1
+        counters[GHOSTS] += int(counts[i]) - pairs
+        for j in range(n):
+            if not active[j] or j == i:
                 continue
-            used_e[e] = used_r[r] = True
-            j = others[r]
-            pairs.append((e, j))
-            pos_err.append(gaps[e, r])
-            vel_err.append(float(np.linalg.norm(table[i, e, 2:4] - velocities[j])))
-        out.append(
-            (np.array(pairs, dtype=np.int64).reshape(-1, 2), np.array(pos_err), np.array(vel_err))
-        )
-    return out
+            gx, gy = positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1]
+            if math.sqrt(gx * gx + gy * gy) > recall_range_m:
+                continue
+            counters[NEAR_ALL] += 1
+            counters[FOUND_ALL] += matched[j]
+            if _blocked(positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1], walls):
+                continue
+            counters[NEAR] += 1
+            counters[FOUND] += matched[j]
+    return pos_err[:m], vel_err[:m]
 
 
 class EstimationQuality:
@@ -78,19 +147,18 @@ class EstimationQuality:
     def __init__(
         self, walls: np.ndarray | None = None, recall_range_m: float = 2.5, match_m: float = 0.5
     ) -> None:
-        self.walls = np.zeros((0, 4)) if walls is None else np.asarray(walls).reshape(-1, 4)
-        self.recall_range_m = recall_range_m
-        self.match_m = match_m
-        self._near = self._near_all = 0
-        self._found = self._found_all = 0
-        self._ghosts = 0
-        self._robot_steps = 0
+        self.walls = np.zeros((0, 4))
+        if walls is not None:
+            self.reset_walls(walls)
+        self.recall_range_m = float(recall_range_m)
+        self.match_m = float(match_m)
+        self.counters = np.zeros(NUM_COUNTERS, dtype=np.int64)
         self._pos_err: list[np.ndarray] = []
         self._vel_err: list[np.ndarray] = []
 
     def reset_walls(self, walls: np.ndarray) -> None:
         """Use another wall map from now on (a new episode's)."""
-        self.walls = np.asarray(walls).reshape(-1, 4)
+        self.walls = np.ascontiguousarray(np.asarray(walls, dtype=np.float64).reshape(-1, 4))
 
     def update(
         self,
@@ -100,23 +168,14 @@ class EstimationQuality:
         table: np.ndarray,
         counts: np.ndarray,
     ) -> None:
-        """Score one step (arguments as :func:`match_step`)."""
-        matches = match_step(positions, velocities, active, table, counts, self.match_m)
-        for i, (pairs, pos_err, vel_err) in enumerate(matches):
-            if not active[i]:
-                continue
-            self._robot_steps += 1
-            gaps = np.linalg.norm(positions - positions[i], axis=1)
-            near = active & (gaps <= self.recall_range_m)
-            near[i] = False
-            self._near_all += int(near.sum())
-            self._found_all += int(near[pairs[:, 1]].sum())
-            for j in np.flatnonzero(near):
-                if segments_cross(positions[i], positions[j], self.walls):
-                    near[j] = False
-            self._near += int(near.sum())
-            self._found += int(near[pairs[:, 1]].sum())
-            self._ghosts += int(counts[i]) - len(pairs)
+        """Score one step (arguments as :func:`score_step`)."""
+        pos_err, vel_err = score_step(
+            np.asarray(positions, dtype=np.float64), np.asarray(velocities, dtype=np.float64),
+            np.asarray(active, dtype=np.bool_), np.asarray(table, dtype=np.float64),
+            np.asarray(counts, dtype=np.int64), self.walls, self.recall_range_m, self.match_m,
+            self.counters,
+        )  # fmt: skip
+        if len(pos_err):
             self._pos_err.append(pos_err)
             self._vel_err.append(vel_err)
 
@@ -124,16 +183,20 @@ class EstimationQuality:
         """Recall, median and p90 errors of matched estimates, ghosts per robot-step."""
         pos = np.concatenate(self._pos_err) if self._pos_err else np.zeros(0)
         vel = np.concatenate(self._vel_err) if self._vel_err else np.zeros(0)
+        c = self.counters
 
         def pct(values: np.ndarray, q: float) -> float:
             return float(np.percentile(values, q)) if len(values) else float("nan")
 
+        def ratio(num: int, den: int) -> float:
+            return int(num) / int(den) if den else float("nan")
+
         return {
-            "recall_2p5m": self._found / self._near if self._near else float("nan"),
-            "recall_2p5m_all": self._found_all / self._near_all if self._near_all else float("nan"),
+            "recall_2p5m": ratio(c[FOUND], c[NEAR]),
+            "recall_2p5m_all": ratio(c[FOUND_ALL], c[NEAR_ALL]),
             "position_error_median_m": pct(pos, 50),
             "position_error_p90_m": pct(pos, 90),
             "velocity_error_median_mps": pct(vel, 50),
             "velocity_error_p90_mps": pct(vel, 90),
-            "ghosts_per_robot_step": self._ghosts / max(self._robot_steps, 1),
+            "ghosts_per_robot_step": int(c[GHOSTS]) / max(int(c[ROBOT_STEPS]), 1),
         }
