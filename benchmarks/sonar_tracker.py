@@ -9,6 +9,9 @@ Records a C-ORCA episode (exact perception) first, then, in the same process:
 - runs whole closed-loop C-ORCA episodes (policy + env) on exact and on sonar perception and
   prints the wall-time ratio per step (the sonar protocol against the exact one).
 
+Times are this process's CPU time (``time.process_time``), so that other jobs on a shared
+machine inflate them less than wall time would; medians over ``--runs``.
+
 Usage: ``python benchmarks/sonar_tracker.py [--scenario crossing] [--model single_ray]
 [--steps 600] [--runs 5]``.
 """
@@ -31,12 +34,12 @@ from corca_env.sensors.sonar_tracker import SonarTracker
 
 
 def best_of(runs: int, body: Callable[[], int]) -> float:
-    """Median over ``runs`` of seconds per item (``body`` returns its item count)."""
+    """Median over ``runs`` of CPU seconds per item (``body`` returns its item count)."""
     times = []
     for _ in range(runs):
-        started = time.perf_counter()
+        started = time.process_time()
         items = body()
-        times.append((time.perf_counter() - started) / max(items, 1))
+        times.append((time.process_time() - started) / max(items, 1))
     return statistics.median(times)
 
 

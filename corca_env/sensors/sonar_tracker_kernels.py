@@ -143,25 +143,29 @@ def _update_position(
     det = s00 * s11 - s01 * s01
     i00, i01, i11 = s11 / det, -s01 / det, s00 / det
     yx, yy = zx - x[0], zy - x[1]
-    gain = np.empty((4, 2))
+    g0 = (
+        p[0, 0] * i00 + p[0, 1] * i01,
+        p[1, 0] * i00 + p[1, 1] * i01,
+        p[2, 0] * i00 + p[2, 1] * i01,
+        p[3, 0] * i00 + p[3, 1] * i01,
+    )
+    g1 = (p[0, 0] * i01 + p[0, 1] * i11, p[1, 0] * i01 + p[1, 1] * i11,
+          p[2, 0] * i01 + p[2, 1] * i11, p[3, 0] * i01 + p[3, 1] * i11)  # fmt: skip
+    t0 = (p[0, 0], p[0, 1], p[0, 2], p[0, 3])
+    t1 = (p[1, 0], p[1, 1], p[1, 2], p[1, 3])
     for r in range(4):
-        gain[r, 0] = p[r, 0] * i00 + p[r, 1] * i01
-        gain[r, 1] = p[r, 0] * i01 + p[r, 1] * i11
-    for r in range(4):
-        x[r] += gain[r, 0] * yx + gain[r, 1] * yy
-    top = p[:2, :].copy()
+        x[r] += g0[r] * yx + g1[r] * yy
     for r in range(4):
         for c in range(4):
-            p[r, c] -= gain[r, 0] * top[0, c] + gain[r, 1] * top[1, c]
+            p[r, c] -= g0[r] * t0[c] + g1[r] * t1[c]
     _symmetrize(p)
 
 
 @numba.njit(cache=True)
 def _update_line(x: np.ndarray, p: np.ndarray, nx: float, ny: float, z: float, var: float) -> None:
     """Kalman update with the scalar measurement ``n . position = z`` of variance ``var``."""
-    hp = np.empty(4)
-    for c in range(4):
-        hp[c] = nx * p[0, c] + ny * p[1, c]
+    hp = (nx * p[0, 0] + ny * p[1, 0], nx * p[0, 1] + ny * p[1, 1],
+          nx * p[0, 2] + ny * p[1, 2], nx * p[0, 3] + ny * p[1, 3])  # fmt: skip
     s = nx * hp[0] + ny * hp[1] + var
     y = z - (nx * x[0] + ny * x[1])
     for r in range(4):
@@ -262,6 +266,8 @@ def tracker_step(
     paired = np.empty(slots, dtype=np.bool_)
     order = np.empty(slots, dtype=np.int64)
     dist = np.empty(slots)
+    ray_c, ray_s = np.cos(ray_angles), np.sin(ray_angles)  # rotated by each heading below
+    axis_c, axis_s = np.cos(axis_angles), np.sin(axis_angles)
     for i in range(n):
         if not active[i]:
             status[i, :] = FREE
@@ -271,8 +277,8 @@ def tracker_step(
         for r in range(rays):
             ox[r] = poses[i, 0] + c * ray_mounts[r, 0] - s * ray_mounts[r, 1]
             oy[r] = poses[i, 1] + s * ray_mounts[r, 0] + c * ray_mounts[r, 1]
-            dx[r] = math.cos(poses[i, 2] + ray_angles[r])
-            dy[r] = math.sin(poses[i, 2] + ray_angles[r])
+            dx[r] = c * ray_c[r] - s * ray_s[r]
+            dy[r] = s * ray_c[r] + c * ray_s[r]
         for b in range(beams):
             # an echo needs every ray's wall return beyond reading + margin: cast each ray only
             # that far and stop at the first wall inside it (most beams see a wall: one ray)
@@ -288,8 +294,8 @@ def tracker_step(
                 r += 1
             mx = poses[i, 0] + c * axis_mounts[b, 0] - s * axis_mounts[b, 1]
             my = poses[i, 1] + s * axis_mounts[b, 0] + c * axis_mounts[b, 1]
-            ux[b] = math.cos(poses[i, 2] + axis_angles[b])
-            uy[b] = math.sin(poses[i, 2] + axis_angles[b])
+            ux[b] = c * axis_c[b] - s * axis_s[b]
+            uy[b] = s * axis_c[b] + c * axis_s[b]
             ex[b] = mx + reading * ux[b]
             ey[b] = my + reading * uy[b]
         # ---- predict; each echo beam joins the track it fits best (Mahalanobis, gated)
