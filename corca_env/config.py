@@ -206,6 +206,21 @@ class TrackerConfig:
         max_speed_mps: Estimated speeds are capped at this.
         radius_std_gain: Reported radius = robot radius + gain * position std (largest axis) ...
         radius_inflation_max_m: ... capped at this inflation.
+        near_m: Within this centre distance a miss is worse than a ghost: tentative tracks are
+            reported too, and a confirmed track may coast for ``near_coast_max_steps``.
+        cone_overlap_tol_m: ``cone`` model only: a ring neighbour whose cone overlaps a beam's
+            and reads the same range within this sees the same object (it lies in the
+            overlap); one reading longer sees nothing there (it lies outside). Narrows each
+            echo's bearing (0 = the beam axis, the whole cone).
+        gap_push_m: A confirmed track within this distance that no beam sees is pushed out of
+            the free beams into the gaps (where a hidden robot must be) rather than deleted
+            for them (0 = never).
+        near_coast_max_steps: Steps a confirmed track within ``near_m`` may coast unpaired
+            (parked robots in a beam gap); ``coast_max_steps`` if larger.
+        tentative_inflation_m: Extra radius of a reported tentative track.
+        velocity_deadband_std: A track whose speed is within this many of its velocity
+            standard deviations of rest is reported standing (0 = always the filter's
+            velocity): a standing robot's velocity is then not its estimate's noise.
     """
 
     max_tracks: int = 12
@@ -237,6 +252,12 @@ class TrackerConfig:
     max_speed_mps: float = 1.0
     radius_std_gain: float = 1.0
     radius_inflation_max_m: float = 0.2
+    near_m: float = 1.5
+    near_coast_max_steps: int = 50
+    tentative_inflation_m: float = 0.1
+    velocity_deadband_std: float = 1.0
+    gap_push_m: float = 0.0
+    cone_overlap_tol_m: float = 0.15
 
     def __post_init__(self) -> None:
         prefix = "perception.tracker."
@@ -250,7 +271,9 @@ class TrackerConfig:
         for name in (
             "wall_margin_m", "wall_margin_per_m", "center_offset_m", "cone_across_gain",
             "spawn_exclusion_m", "tentative_max_miss_steps", "negative_core_shrink_m",
-            "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m",
+            "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m", "near_m",
+            "near_coast_max_steps", "tentative_inflation_m", "velocity_deadband_std", "gap_push_m",
+            "cone_overlap_tol_m",
         ):  # fmt: skip
             value = getattr(self, name)
             require(value >= 0, f"{prefix}{name}", value, "a value >= 0")

@@ -93,7 +93,9 @@ class SonarTracker:
         prm[kernels.P_OFFSET] = tracker.center_offset_m
         prm[kernels.P_SIGMA_ALONG] = tracker.sigma_along_m
         prm[kernels.P_SIGMA_ACROSS] = tracker.sigma_across_m
-        prm[kernels.P_CONE_ACROSS] = tracker.cone_across_gain * math.tan(cone_half)
+        prm[kernels.P_CONE_ACROSS] = tracker.cone_across_gain
+        prm[kernels.P_CONE_HALF] = cone_half
+        prm[kernels.P_OVERLAP_TOL] = tracker.cone_overlap_tol_m
         prm[kernels.P_ACCEL_VAR] = tracker.accel_std_mps2**2
         prm[kernels.P_INIT_SPEED_VAR] = tracker.init_speed_std_mps**2
         prm[kernels.P_GATE_CHI2] = tracker.gate_chi2
@@ -117,6 +119,11 @@ class SonarTracker:
         prm[kernels.P_NOISE_VAR] = noise * noise
         prm[kernels.P_COAST_DECAY] = math.exp(-dt_s / tracker.coast_speed_decay_s)
         prm[kernels.P_COAST_ACCEL_VAR] = tracker.coast_accel_std_mps2**2
+        prm[kernels.P_NEAR] = tracker.near_m
+        prm[kernels.P_NEAR_COAST] = tracker.near_coast_max_steps
+        prm[kernels.P_TENT_EXTRA] = tracker.tentative_inflation_m
+        prm[kernels.P_VEL_DEADBAND] = tracker.velocity_deadband_std
+        prm[kernels.P_GAP_PUSH] = tracker.gap_push_m
         self._params = prm
         slots = tracker.max_tracks
         self._x = np.zeros((num_robots, slots, 4))

@@ -49,7 +49,14 @@ P_NOISE_VAR = 29
 P_COAST_DECAY = 30
 P_COAST_ACCEL_VAR = 31
 P_CLUSTER_WIDTH = 32
-NUM_PARAMS = 33
+P_NEAR = 33
+P_NEAR_COAST = 34
+P_TENT_EXTRA = 35
+P_VEL_DEADBAND = 36
+P_GAP_PUSH = 37
+P_CONE_HALF = 38
+P_OVERLAP_TOL = 39
+NUM_PARAMS = 40
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
@@ -91,6 +98,7 @@ def _measurement(
     ux: np.ndarray,
     uy: np.ndarray,
     ranges: np.ndarray,
+    lateral: np.ndarray,
     member: np.ndarray,
     prm: np.ndarray,
 ) -> tuple[float, float, float, float, float]:
@@ -98,7 +106,8 @@ def _measurement(
 
     The echo centroid pushed along the mean beam direction by the centre offset; covariance
     ``sigma_along`` along that direction, across it the footprint term over sqrt(beams) plus
-    the cone's lateral ambiguity at the mean range.
+    the cone's lateral ambiguity (``lateral``: tangent of each beam's bearing half-width) at
+    the beams' ranges.
     """
     sx = sy = sux = suy = sr = 0.0
     members = 0
@@ -108,7 +117,7 @@ def _measurement(
             sy += ey[b]
             sux += ux[b]
             suy += uy[b]
-            sr += ranges[b]
+            sr += ranges[b] * lateral[b]
             members += 1
     norm = max(math.hypot(sux, suy), 1e-12)
     ax, ay = sux / norm, suy / norm
@@ -195,11 +204,74 @@ def _position_std(p: np.ndarray) -> float:
 
 
 @numba.njit(cache=True)
+def _velocity_std(p: np.ndarray) -> float:
+    """Square root of the largest eigenvalue of the velocity covariance."""
+    a, b, d = p[2, 2], p[2, 3], p[3, 3]
+    half_tr = 0.5 * (a + d)
+    disc = math.sqrt(max(0.25 * (a - d) ** 2 + b * b, 0.0))
+    return math.sqrt(max(half_tr + disc, 0.0))
+
+
+@numba.njit(cache=True)
+def _near(x: np.ndarray, px: float, py: float, near: float) -> bool:
+    """Whether track state ``x`` lies within ``near`` of ``(px, py)``."""
+    gx, gy = x[0] - px, x[1] - py
+    return gx * gx + gy * gy < near * near
+
+
+@numba.njit(cache=True)
 def _popcount(bits: int, window: int) -> int:
     count = 0
     for k in range(window):
         count += (bits >> k) & 1
     return count
+
+
+@numba.njit(cache=True)
+def _cone_bearings(
+    ranges: np.ndarray,
+    axis_angles: np.ndarray,
+    prm: np.ndarray,
+    offset: np.ndarray,
+    lateral: np.ndarray,
+) -> None:
+    """Each beam's bearing interval within its cone, narrowed by the ring neighbours' cones.
+
+    A ring neighbour whose cone overlaps this one (headings apart by less than the opening)
+    and that reads the same range (within ``P_OVERLAP_TOL``) most likely sees the same object:
+    it lies in the overlap. One that reads longer sees nothing there: the object lies outside
+    the overlap. One that reads shorter (or a max-range reading under dropout) tells nothing.
+    Writes the interval's centre relative to the axis (``offset``) and the tangent of its
+    half-width (``lateral``); 0 and 0 for ``single_ray``.
+    """
+    beams = ranges.shape[0]
+    half, tol = prm[P_CONE_HALF], prm[P_OVERLAP_TOL]
+    for b in range(beams):
+        lo, hi = -half, half
+        if half > 0.0 and tol > 0.0:
+            same = 0
+            for step in (-1, 1):
+                nb = (b + step) % beams
+                gap = (axis_angles[nb] - axis_angles[b] + math.pi) % (2.0 * math.pi) - math.pi
+                if gap == 0.0 or abs(gap) >= 2.0 * half:
+                    continue
+                if ranges[nb] >= prm[P_RANGE_MAX] - 1e-9 and prm[P_MAX_RANGE_INFO] == 0.0:
+                    continue
+                if abs(ranges[nb] - ranges[b]) < tol:
+                    same += 1
+                    if gap > 0.0:
+                        lo = max(lo, gap - half)
+                    else:
+                        hi = min(hi, gap + half)
+                elif ranges[nb] > ranges[b]:
+                    if gap > 0.0:
+                        hi = min(hi, gap - half)
+                    else:
+                        lo = max(lo, gap + half)
+            if same == 2 or lo >= hi:
+                lo, hi = -half, half  # spans both overlaps (a wide face), or inconsistent
+        offset[b] = 0.5 * (lo + hi)
+        lateral[b] = math.tan(0.5 * (hi - lo))
 
 
 @numba.njit(cache=True)
@@ -242,7 +314,8 @@ def tracker_step(
         age: ``(N, T)`` steps since birth (in place).
 
     Returns:
-        ``(table (N, T, 5), counts (N,))``: confirmed tracks, nearest first.
+        ``(table (N, T, 5), counts (N,))``: confirmed tracks and tentative ones nearer than
+        ``P_NEAR``, nearest first.
     """
     n, beams = ranges.shape
     slots = state_x.shape[1]
@@ -256,6 +329,7 @@ def tracker_step(
     ox, oy, dx, dy = np.empty(rays), np.empty(rays), np.empty(rays), np.empty(rays)
     echo = np.zeros(beams, dtype=np.bool_)
     ex, ey = np.empty(beams), np.empty(beams)
+    lat, offset = np.empty(beams), np.empty(beams)
     ux, uy = np.empty(beams), np.empty(beams)
     cz = np.empty((beams, 2))
     cr = np.empty((beams, 3))
@@ -298,6 +372,15 @@ def tracker_step(
             uy[b] = s * axis_c[b] + c * axis_s[b]
             ex[b] = mx + reading * ux[b]
             ey[b] = my + reading * uy[b]
+        # ---- cone bearings: where the echo lies within the cone, from the ring neighbours
+        _cone_bearings(ranges[i], axis_angles, prm, offset, lat)
+        for b in range(beams):
+            if offset[b] != 0.0:
+                co, so = math.cos(offset[b]), math.sin(offset[b])
+                vx, vy = ux[b] * co - uy[b] * so, ux[b] * so + uy[b] * co
+                ex[b] += ranges[i, b] * (vx - ux[b])
+                ey[b] += ranges[i, b] * (vy - uy[b])
+                ux[b], uy[b] = vx, vy
         # ---- predict; each echo beam joins the track it fits best (Mahalanobis, gated)
         for t in range(slots):
             paired[t] = False
@@ -315,7 +398,7 @@ def tracker_step(
                 continue
             member[:] = False
             member[b] = True
-            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], member, prm)
+            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], lat, member, prm)
             best_d2 = prm[P_GATE_CHI2]
             for t in range(slots):
                 if status[i, t] == FREE:
@@ -336,7 +419,7 @@ def tracker_step(
             if not any_beam:
                 continue
             paired[t] = True
-            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], member, prm)
+            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], lat, member, prm)
             _update_position(state_x[i, t], state_p[i, t], zx, zy, r00, r01, r11)
         # ---- the remaining echoes: clusters of ring-adjacent beams with close echo points,
         # no wider than a footprint, each a candidate new track
@@ -378,12 +461,18 @@ def tracker_step(
             for b in range(beams):
                 member[b] = free_echo[b] and cluster_of[b] == k
             cz[k, 0], cz[k, 1], cr[k, 0], cr[k, 1], cr[k, 2] = _measurement(
-                ex, ey, ux, uy, ranges[i], member, prm
+                ex, ey, ux, uy, ranges[i], lat, member, prm
             )
         # ---- negative information: a beam through a track's core that reads longer
         for t in range(slots):
             if status[i, t] == FREE:
                 continue
+            # a near confirmed track that no beam sees is pushed into the beam gaps, where a
+            # hidden robot must be, instead of being deleted for the free beam
+            push = paired[t] or (
+                status[i, t] == CONFIRMED
+                and _near(state_x[i, t], poses[i, 0], poses[i, 1], prm[P_GAP_PUSH])
+            )
             contradicted = False
             for r in range(rays):
                 reading = ranges[i, r // per]
@@ -398,14 +487,14 @@ def tracker_step(
                 if entry >= reading - prm[P_NEG_MARGIN]:
                     continue
                 contradicted = True
-                if paired[t]:  # push the disc out of the free beam
+                if push:  # push the disc out of the free beam
                     sign = 1.0 if lateral >= 0.0 else -1.0
                     nx, ny = sign * dy[r], -sign * dx[r]
                     _update_line(
                         state_x[i, t], state_p[i, t], nx, ny, ox[r] * nx + oy[r] * ny + core,
                         prm[P_PUSH_VAR],
                     )  # fmt: skip
-            if paired[t]:
+            if push:
                 negative[i, t] = 0
             elif contradicted:
                 negative[i, t] += 1
@@ -430,7 +519,13 @@ def tracker_step(
                     status[i, t] = CONFIRMED
             elif (
                 negative[i, t] >= prm[P_NEG_KILL]
-                or since[i, t] > prm[P_COAST]
+                or since[i, t]
+                > max(
+                    prm[P_COAST],
+                    prm[P_NEAR_COAST]
+                    if _near(state_x[i, t], poses[i, 0], poses[i, 1], prm[P_NEAR])
+                    else 0.0,
+                )
                 or _position_std(state_p[i, t]) > prm[P_MAX_STD]
             ):
                 status[i, t] = FREE
@@ -478,12 +573,14 @@ def tracker_step(
                     if prm[P_CONFIRM_HITS] <= 1:
                         status[i, t] = CONFIRMED
                     break
-        # ---- output: confirmed tracks, nearest first
+        # ---- output: confirmed tracks and near tentative ones, nearest first
         k = 0
         for t in range(slots):
-            if status[i, t] != CONFIRMED:
+            if status[i, t] == FREE:
                 continue
             d = math.hypot(state_x[i, t, 0] - poses[i, 0], state_x[i, t, 1] - poses[i, 1])
+            if status[i, t] == TENTATIVE and d >= prm[P_NEAR]:
+                continue
             slot = k
             while slot > 0 and dist[slot - 1] > d:
                 dist[slot] = dist[slot - 1]
@@ -497,8 +594,14 @@ def tracker_step(
             t = order[slot]
             table[i, slot, 0] = state_x[i, t, 0] - poses[i, 0]
             table[i, slot, 1] = state_x[i, t, 1] - poses[i, 1]
-            table[i, slot, 2] = state_x[i, t, 2]
-            table[i, slot, 3] = state_x[i, t, 3]
-            inflation = prm[P_RADIUS_GAIN] * _position_std(state_p[i, t])
-            table[i, slot, 4] = prm[P_RADIUS] + min(inflation, prm[P_RADIUS_CAP])
+            # a velocity within the deadband (x its standard deviation) of rest reads as rest
+            speed = math.hypot(state_x[i, t, 2], state_x[i, t, 3])
+            band = prm[P_VEL_DEADBAND] * _velocity_std(state_p[i, t])
+            keep = 1.0 if speed > band else 0.0
+            table[i, slot, 2] = state_x[i, t, 2] * keep
+            table[i, slot, 3] = state_x[i, t, 3] * keep
+            inflation = min(prm[P_RADIUS_GAIN] * _position_std(state_p[i, t]), prm[P_RADIUS_CAP])
+            if status[i, t] == TENTATIVE:
+                inflation += prm[P_TENT_EXTRA]
+            table[i, slot, 4] = prm[P_RADIUS] + inflation
     return table, counts
