@@ -250,3 +250,88 @@ def test_sonar_perception_is_deterministic_and_scored_in_the_summary() -> None:
     assert summaries[0] == summaries[1]
     assert 0.0 <= summaries[0]["estimator_recall_2p5m"] <= 1.0
     assert summaries[0]["estimator_ghosts_per_robot_step"] >= 0.0
+
+
+@pytest.mark.parametrize(("distance", "reported"), [(1.2, True), (2.5, False)])
+def test_a_near_robot_is_reported_on_its_first_echo_with_a_wider_radius(
+    distance: float, reported: bool
+) -> None:
+    sonar = SonarConfig()
+    poses = np.array([[0.0, 0.0, 0.0], [distance, 0.1, 0.0]])
+    ranges = _scan(poses, sonar, np.random.default_rng(0))
+    table, counts = _feed(_tracker(2, sonar), poses, ranges)
+    assert counts[0] == int(reported)  # tentative: reported only within near_m
+    if reported:
+        assert table[0, 0, 4] >= ROBOT.radius_m + TrackerConfig().tentative_inflation_m
+    _, counts = _feed(_tracker(2, sonar, near_m=0.0), poses, ranges)
+    assert counts[0] == 0  # without near_m, only confirmed tracks
+
+
+@pytest.mark.parametrize(("deadband", "standing"), [(1.0, True), (0.0, False)])
+def test_a_standing_robot_is_reported_standing_despite_range_noise(
+    deadband: float, standing: bool
+) -> None:
+    sonar = SonarConfig(noise_std_m=0.02)
+    tracker = _tracker(2, sonar, velocity_deadband_std=deadband)
+    rng = np.random.default_rng(0)
+    poses = np.array([[0.0, 0.0, 0.0], [1.8, 0.2, 0.3]])
+    speeds = []
+    for step in range(60):
+        table, counts = _feed(tracker, poses, _scan(poses, sonar, rng))
+        if step >= 20:
+            assert counts[0] == 1
+            speeds.append(np.hypot(*table[0, 0, 2:4]))
+    assert (max(speeds) == 0.0) == standing, max(speeds)
+
+
+def _first_echo_bearing_errors(tolerance: float) -> list[float]:
+    sonar = SonarConfig(model="cone")
+    errors = []
+    for bearing in np.radians(np.arange(-45.0, 46.0, 5.0)):  # the front cones, 2.5 m away
+        poses = np.array([[0.0, 0.0, 0.0], [2.5 * np.cos(bearing), 2.5 * np.sin(bearing), 0.0]])
+        tracker = _tracker(2, sonar, cone_overlap_tol_m=tolerance, near_m=3.0)
+        table, counts = _feed(tracker, poses, _scan(poses, sonar, np.random.default_rng(0)))
+        if counts[0]:
+            seen = math.atan2(table[0, 0, 1], table[0, 0, 0])
+            errors.append(abs(math.degrees(seen - bearing)))
+    return errors
+
+
+def test_overlapping_cones_narrow_the_bearing_of_an_echo() -> None:
+    refined, axis = _first_echo_bearing_errors(0.15), _first_echo_bearing_errors(0.0)
+    assert len(refined) == len(axis) >= 17
+    assert np.mean(refined) < 0.75 * np.mean(axis), (np.mean(refined), np.mean(axis))
+
+
+@pytest.mark.parametrize(("near_coast", "kept"), [(50, True), (0, False)])
+def test_a_near_track_coasts_longer_through_lost_readings(near_coast: int, kept: bool) -> None:
+    sonar = SonarConfig(dropout_prob=0.05)  # max-range readings then prove nothing
+    tracker = _tracker(2, sonar, near_coast_max_steps=near_coast)
+    poses = np.array([[0.0, 0.0, 0.0], [1.2, 0.1, 0.0]])
+    ranges = _scan(poses, SonarConfig(), np.random.default_rng(0))
+    for _ in range(6):
+        _, counts = _feed(tracker, poses, ranges)
+    assert counts[0] == 1
+    lost = ranges.copy()
+    lost[0] = sonar.range_max_m  # robot 0 hears nothing for 3 s
+    for _ in range(30):
+        _, counts = _feed(tracker, poses, lost)
+    assert counts[0] == int(kept)
+
+
+@pytest.mark.parametrize(("push_m", "kept"), [(1.5, True), (0.0, False)])
+def test_an_unseen_near_track_is_pushed_into_the_gaps_or_deleted(push_m: float, kept: bool) -> None:
+    sonar = SonarConfig()
+    tracker = _tracker(1, sonar, gap_push_m=push_m)
+    pose = np.array([[0.0, 0.0, 0.0]])
+    true = _scan(pose, sonar, np.random.default_rng(0))
+    fake = true.copy()
+    fake[0, 3] = 1.0  # a robot 1 m ahead on one front beam
+    for _ in range(6):
+        _, counts = _feed(tracker, pose, fake)
+    assert counts[0] == 1
+    for _ in range(4):  # that beam reads the wall again
+        table, counts = _feed(tracker, pose, true)
+    assert counts[0] == int(kept)
+    if kept:  # no longer on the free beam: pushed off its axis
+        assert abs(table[0, 0, 1] - 0.0) > 0.1 or np.hypot(*table[0, 0, :2]) < 0.9
