@@ -18,8 +18,10 @@ robot-step (means of the per-episode values).
 
 Usage: ``python benchmarks/perception_study.py [--seeds 50] [--workers 2]
 [--scenarios antipodal,crossing] [--variants exact,sonar_ray] [--policies orca,corca]
-[--duration S] [--out DIR]``. ``--out`` keeps the runs (and resumes them: reuse a folder only
-with the same code); by default they go to a temporary folder.
+[--duration S] [--tracker JSON] [--out DIR]``. ``--tracker '{"near_m": 0}'`` overrides
+``perception.tracker`` fields of the sonar variants (ablations). ``--out`` keeps the runs
+(and resumes them: reuse a folder only with the same code); by default they go to a temporary
+folder.
 """
 
 from __future__ import annotations
@@ -71,10 +73,17 @@ COLUMNS = (
 
 
 def experiment(
-    scenario: str, variant: str, policies: list[str], seeds: int, duration: float | None
+    scenario: str,
+    variant: str,
+    policies: list[str],
+    seeds: int,
+    duration: float | None,
+    tracker: dict[str, Any] | None = None,
 ) -> Experiment:
     """Both policies on one scenario and perception variant, seeds ``0 .. seeds-1``."""
     env = {"robot": {"drive": "diff"}, **VARIANTS[variant]}
+    if tracker and env.get("perception", {}).get("model") == "sonar":
+        env["perception"] = {**env["perception"], "tracker": dict(tracker)}
     return Experiment(
         name=f"perception_{variant}",
         scenario=scenario,
@@ -117,14 +126,16 @@ def main() -> None:
     parser.add_argument("--variants", default=",".join(VARIANTS))
     parser.add_argument("--policies", default=",".join(POLICIES))
     parser.add_argument("--duration", type=float, default=None, help="override episode length")
+    parser.add_argument("--tracker", default="{}", help="JSON overrides of perception.tracker")
     parser.add_argument("--out", default=None, help="keep the runs here (default: a temp dir)")
     args = parser.parse_args()
     out = Path(args.out or tempfile.mkdtemp(prefix="perception_study_"))
     policies = args.policies.split(",")
+    tracker = json.loads(args.tracker)
     started = time.perf_counter()
     print(
         f"seeds 0..{args.seeds - 1}, diff drive, duration "
-        f"{args.duration or 'per scenario'}, runs in {out}",
+        f"{args.duration or 'per scenario'}, tracker overrides {tracker}, runs in {out}",
         flush=True,
     )
     for scenario in args.scenarios.split(","):
@@ -132,7 +143,7 @@ def main() -> None:
         for variant in args.variants.split(","):
             folder = out / scenario / variant
             evaluate(
-                experiment(scenario, variant, policies, args.seeds, args.duration),
+                experiment(scenario, variant, policies, args.seeds, args.duration, tracker),
                 folder,
                 workers=args.workers,
                 video=False,
