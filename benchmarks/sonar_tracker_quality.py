@@ -64,8 +64,8 @@ def run_episode(
         velocities[rows] = batch.velocities_world
         active[rows] = True
         table, counts = tracker.update(ranges, poses, velocities, active)
-        truth = env._world.poses  # scoring only
-        quality.update(truth[:, :2], env._world.velocities, active, table, counts)
+        truth = env.core.world  # scoring only
+        quality.update(truth.poses[:, :2], truth.velocities, active, table, counts)
         if closed_loop:
             batch = dataclasses.replace(batch, neighbors=table[rows], neighbor_counts=counts[rows])
         env.step_array(team.act_batch(batch))
