@@ -41,9 +41,11 @@ thresholds:
   overtake_clearance_m: 0.2   # lane change done once the lateral gap exceeds radii + this
   overtake_angle_deg: 30.0    # the overtaker heads at least this far off its direction, to its
                               # passing side (steeper where 30 deg would not clear the target)
-  lane_offset_m: 0.3
+  lane_offset_m: 0.3           # the overtaken robot's lane, left of its goal line
   lane_lookahead_m: 1.5
-  lane_range_m: 3.0
+  lane_range_m: 3.0            # keep left while a robot coming head-on is this close
+  lane_width_max_m: 4.0        # free width (to the known walls) below which a robot is in a
+                               # corridor: lane a quarter width from the left wall, >= own radius
   left_turn_deg: 30.0         # 20-30 deg worked, 5-10 deg did nothing (notes item 2)
   block_speed_mps: 0.05       # own speed and ORCA's answer below this: blocked
   block_range_m: 0.5          # ... by a robot ahead within radii + this

@@ -131,18 +131,57 @@ def test_overtaker_changes_lane_to_the_right_and_overtaken_keeps_left(
     assert abs(v_off[1]) < 1e-9  # follows in its lane
 
 
-def test_keep_left_lane_only_when_switched_on_and_others_near(make_observation: Obs) -> None:
-    obs = pair(make_observation, ((0, 0), (0.5, 0), (6, 0)), ((2.5, 2.0), (0.0, -0.5)))
+def test_keep_left_lane_hugs_the_left_wall_of_a_corridor_while_oncoming_robots_are_near(
+    make_observation: Obs,
+) -> None:
+    walls = np.array([[[-20.0, -1.0], [20.0, -1.0]], [[-20.0, 1.0], [20.0, 1.0]]])  # 2 m wide
+    me = ((0, -0.4), (0.5, 0), (8, -0.4))
+    oncoming = ((2.5, 0.4), (-0.5, 0.0))
     on = CorcaParams.from_dict({"rules": {"keep_left": True, "left_turn": False}})
-    policy = CorcaPolicy(on)
-    policy.desired_velocity(obs)  # the lane starts here
-    moved = pair(make_observation, ((0.5, 0), (0.5, 0), (6, 0)), ((2.5, 2.0), (0.0, -0.5)))
-    assert policy.desired_velocity(moved)[1] > 0.0
-    alone = make_observation(position_world=np.array([0.5, 0]), goal_world=np.array([6.0, 0]))
-    assert abs(policy.desired_velocity(alone)[1]) < 1e-12
+    off = CorcaParams.from_dict({"rules": {"keep_left": False, "left_turn": False}})
+    obs = pair(make_observation, me, oncoming, walls=walls)
+    lane_y, plain_y = (
+        CorcaPolicy(on).desired_velocity(obs)[1],
+        CorcaPolicy(off).desired_velocity(obs)[1],
+    )
+    assert lane_y > 0.05 and plain_y < 0.0  # to the left lane; off: ORCA avoids to the right
+    far = pair(make_observation, me, ((6.0, 0.4), (-0.5, 0.0)), walls=walls)
+    assert abs(CorcaPolicy(on).desired_velocity(far)[1]) < 1e-9  # nobody oncoming near
+    open_space = pair(make_observation, me, oncoming)
+    no_walls = CorcaPolicy(on).desired_velocity(open_space)[1]
+    assert no_walls == CorcaPolicy(off).desired_velocity(open_space)[1]  # open space: no lane
     lane = lane_velocity(np.zeros(2), np.zeros(2), np.array([6.0, 0]), 0.3, 1.5, 0.7)
-    np.testing.assert_allclose(np.hypot(*lane), 0.7)
+    np.testing.assert_allclose(np.hypot(*lane), 0.7)  # the overtaken robot's lane
     assert lane[1] > 0
+
+
+def test_lane_centre_is_a_quarter_width_from_the_left_wall_but_at_least_the_own_radius() -> None:
+    from corca_env.policies.corca.rules.keep_left import lane_shift
+
+    def shift(y: float, half_width: float, radius: float = 0.558) -> float:
+        nb = view(np.zeros((0, 2)), position=np.array([0.0, y]), radius=radius)
+        return lane_shift(nb, corridor(half_width), C)
+
+    assert shift(-0.4, 1.5) == pytest.approx(1.9 - 0.75)  # 3 m: a quarter width, 0.75 m
+    assert shift(-0.4, 1.0) == pytest.approx(1.4 - 0.558)  # 2 m: the radius, hugging the wall
+    assert shift(0.0, 0.6) == pytest.approx(0.6 - 0.558)  # a doorway 1.2 m wide: near its middle
+    assert shift(0.0, 2.5) == 0.0  # 5 m: open space, no lane
+
+
+def test_a_robot_merging_left_waits_for_the_one_in_its_lane_who_is_ahead() -> None:
+    from corca_env.policies.corca.rules.keep_left import merge_speed
+
+    rel = np.zeros((1, 6), dtype=bool)
+    rel[0, r.SAME_DIRECTION] = True
+    combined = np.array([1.05])
+    abreast = view(np.array([[0.2, 1.0]]), rel=rel, combined=combined)
+    assert merge_speed(abreast, C) == 0.0
+    ahead = view(np.array([[1.2, 1.0]]), rel=rel, combined=combined)
+    assert merge_speed(ahead, C) == np.inf  # far enough ahead: merge in behind it
+    behind = view(np.array([[-0.6, 1.0]]), rel=rel, combined=combined)
+    assert merge_speed(behind, C) == np.inf  # I am ahead: I go first
+    right = view(np.array([[0.2, -1.0]]), rel=rel, combined=combined)
+    assert merge_speed(right, C) == np.inf  # only the robot on the right gives way
 
 
 def test_compass_convention_is_antisymmetric() -> None:

@@ -97,13 +97,15 @@ def shape_preference(
     speed = math.hypot(pref0[0], pref0[1])
     overtaken = bool(overtaken_by.any())
     pref = pref0.copy()
-    if overtaken or (on.keep_left and keep_left.others_near(nb, c)):
+    if overtaken:
         pref = keep_left.lane_velocity(
             nb.position, lane_start, goal, c.lane_offset_m, c.lane_lookahead_m, speed
         )
+    elif on.keep_left:
+        pref = keep_left.keep_left(nb, pref, goal, walls, c)
     passing = np.zeros(nb.rel_pos.shape[0], dtype=np.bool_)
     if on.overtaking:
-        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, c)
+        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, on.keep_left, c)
     if on.left_turn:
         pref = left_turn.turn_left(nb, pref, passing, time_horizon, c)
     return pref

@@ -71,9 +71,12 @@ class RuleThresholds:
             the passing side; steeper (up to 90 deg) where this would not clear the target by
             the combined radius plus ``overtake_clearance_m``
             (:func:`.rules.overtaking.lane_change_angle`).
-        lane_offset_m: Keep-left lane, metres left of the line from where the goal was taken to it.
+        lane_offset_m: The overtaken robot's lane, metres left of the line from where the goal
+            was taken to it.
         lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
-        lane_range_m: The lane is used while a robot that is not moving the same way is closer.
+        lane_range_m: The keep-left lane is used while a robot coming head-on is closer.
+        lane_width_max_m: Free width across the direction of travel (to the known walls) below
+            which the robot is in a corridor and keeps left; wider is open space, no lane.
         left_turn_deg: Leftward rotation of the preferred velocity while it is in conflict.
         block_speed_mps: Own speed and ORCA's new speed below this, with somewhere to go, is
             "blocked".
@@ -104,6 +107,7 @@ class RuleThresholds:
     lane_offset_m: float = 0.3
     lane_lookahead_m: float = 1.5
     lane_range_m: float = 3.0
+    lane_width_max_m: float = 4.0
     left_turn_deg: float = 30.0
     block_speed_mps: float = 0.05
     block_range_m: float = 0.5

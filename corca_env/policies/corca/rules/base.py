@@ -67,6 +67,7 @@ class RuleConstants(NamedTuple):
     lane_offset_m: float
     lane_lookahead_m: float
     lane_range_m: float
+    lane_width_max_m: float
     left_turn_rad: float
     block_speed_mps: float
     block_range_m: float
@@ -213,6 +214,7 @@ def constants(th: RuleThresholds) -> RuleConstants:
         lane_offset_m=th.lane_offset_m,
         lane_lookahead_m=th.lane_lookahead_m,
         lane_range_m=th.lane_range_m,
+        lane_width_max_m=th.lane_width_max_m,
         left_turn_rad=math.radians(th.left_turn_deg),
         block_speed_mps=th.block_speed_mps,
         block_range_m=th.block_range_m,

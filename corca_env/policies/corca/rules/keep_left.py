@@ -1,4 +1,17 @@
-"""Keep left: while robots not moving the same way are near, follow a lane left of the goal line."""
+"""Keep left: in a corridor with oncoming robots near, drive in the lane on the left of travel.
+
+The lane comes from the known walls near the robot: across its direction of travel it measures
+the free width (:func:`~.base.free_distance` to the left and to the right, up to
+``lane_width_max_m``; wider is open space, where there is no lane). The lane's centre lies a
+quarter of that width from the left wall (the middle of the left half), but never closer to it
+than the own ORCA radius, and never beyond the middle: in a corridor two bounding discs wide the
+lane hugs the left wall, in a 1.2 m doorway it lies 0.04 m left of the middle. Oncoming robots
+keep to their left, so the two directions pass in separate lanes; a robot that still has to
+merge left waits for the one in its lane beside it (:func:`merge_speed`), and an overtake target
+with no room to pass on either side is followed, not overtaken
+(:func:`~.overtaking.overtake_side`). The lane fades out over the last ``2 * lane_lookahead_m``
+to the goal, so it ends at the goal itself.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +21,12 @@ import numpy as np
 from numba import njit
 
 from corca_env.policies.corca.rules.base import (
+    HEAD_ON,
     SAME_DIRECTION,
     Neighborhood,
     RuleConstants,
     RuleState,
+    free_distance,
     unit,
 )
 
@@ -60,3 +75,88 @@ def lane_velocity(
     shift = offset_m * min(1.0, (length - s) / (2.0 * lookahead_m))
     target = np.array([lane_start[0] + ax * s - ay * shift, lane_start[1] + ay * s + ax * shift])
     return unit(target - position) * speed
+
+
+@njit(cache=True)
+def oncoming_near(nb: Neighborhood, c: RuleConstants) -> bool:
+    """Whether a robot coming head-on is closer than ``lane_range_m``."""
+    for j in range(nb.rel_pos.shape[0]):
+        near = math.hypot(nb.rel_pos[j, 0], nb.rel_pos[j, 1]) < c.lane_range_m
+        if nb.rel[j, HEAD_ON] and near:
+            return True
+    return False
+
+
+@njit(cache=True)
+def lane_shift(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> float:
+    """How far left (negative: right) of the robot its lane's centre lies; 0 in open space.
+
+    Args:
+        nb: The robot's view (position, direction of travel, ORCA radius).
+        walls: ``(m, 4)`` known wall segments.
+        c: Rule thresholds (``lane_width_max_m``).
+    """
+    left = np.array([-nb.direction[1], nb.direction[0]])
+    reach = c.lane_width_max_m
+    to_left = free_distance(nb.position, left, walls, reach)
+    to_right = free_distance(nb.position, -left, walls, reach)
+    width = to_left + to_right
+    if to_left >= reach or to_right >= reach or width >= reach:
+        return 0.0
+    wanted = min(max(0.25 * width, nb.radius), 0.5 * width)
+    return to_left - wanted
+
+
+@njit(cache=True)
+def keep_left(
+    nb: Neighborhood,
+    pref: np.ndarray,
+    goal: np.ndarray,
+    walls: np.ndarray,
+    c: RuleConstants,
+) -> np.ndarray:
+    """``pref`` steered into the lane on the left of travel while an oncoming robot is near.
+
+    The target is ``lane_lookahead_m`` ahead, shifted by :func:`lane_shift` (faded out over the
+    last ``2 * lane_lookahead_m`` to the goal); the speed stays ``|pref|``.
+    """
+    speed = math.hypot(pref[0], pref[1])
+    if speed == 0.0 or (c.lane_range_m > 0.0 and not oncoming_near(nb, c)):
+        return pref
+    shift = lane_shift(nb, walls, c)
+    if shift == 0.0:
+        return pref
+    to_goal = math.hypot(goal[0] - nb.position[0], goal[1] - nb.position[1])
+    shift *= min(1.0, to_goal / (2.0 * c.lane_lookahead_m))
+    d, look = nb.direction, c.lane_lookahead_m
+    if shift > 0.0:
+        follow = merge_speed(nb, c)
+        if follow < speed:
+            return d * follow
+    return unit(np.array([d[0] * look - d[1] * shift, d[1] * look + d[0] * shift])) * speed
+
+
+@njit(cache=True)
+def merge_speed(nb: Neighborhood, c: RuleConstants) -> float:
+    """Speed along the own direction at which a robot merging left falls in behind (else inf).
+
+    A robot that still has to move left into its lane gives way to every robot moving the same
+    way on its left that is not yet a combined radius ahead of it, nor half of one behind: it
+    waits (speed 0) until the robot has pulled ahead, then merges in behind (a zip: who is
+    ahead goes first; waiting, not creeping, lets the lane form before oncoming robots
+    arrive). Only the robot on the right gives way (the pair's views are mirror images), so two
+    robots abreast never both wait.
+    """
+    ex, ey = nb.direction[0], nb.direction[1]
+    for j in range(nb.rel_pos.shape[0]):
+        if not nb.rel[j, SAME_DIRECTION]:
+            continue
+        px, py = nb.rel_pos[j, 0], nb.rel_pos[j, 1]
+        along = px * ex + py * ey
+        lateral = -px * ey + py * ex
+        if lateral <= 0.0 or along >= nb.combined[j] or along <= -0.5 * nb.combined[j]:
+            continue
+        if lateral >= nb.combined[j] + c.overtake_clearance_m:
+            continue
+        return 0.0
+    return np.inf

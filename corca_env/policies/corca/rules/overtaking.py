@@ -74,14 +74,18 @@ def give_way(
 
 
 @njit(cache=True)
-def overtake_side(nb: Neighborhood, passing: np.ndarray, walls: np.ndarray) -> float:
-    """Side of the lane change past the nearest overtake target: -1 right, +1 left.
+def overtake_side(
+    nb: Neighborhood, passing: np.ndarray, walls: np.ndarray, follow: bool = False
+) -> float:
+    """Side of the lane change past the nearest overtake target: -1 right, +1 left, 0 none.
 
     A moving target is passed on its right, as left-hand traffic overtakes; a standing one is an
     obstacle and is passed on the side the robot already is on. Either way the other side is
     taken when only it leaves the room a passing disc needs against the known walls
     (``combined + radius`` from the target's centre), so a robot parked off-centre in a corridor
-    is passed where it can be passed at all. ``walls`` are ``(m, 4)`` segments.
+    is passed where it can be passed at all. With ``follow`` (keep-left on), a target that
+    leaves the room on neither side is not overtaken (0): the robot falls in behind it in its
+    lane. ``walls`` are ``(m, 4)`` segments.
     """
     j = nearest(nb.rel_pos, passing)
     target = nb.position + nb.rel_pos[j]
@@ -90,7 +94,9 @@ def overtake_side(nb: Neighborhood, passing: np.ndarray, walls: np.ndarray) -> f
     lateral = nb.rel_pos[j, 0] * left[0] + nb.rel_pos[j, 1] * left[1]
     side = -1.0 if not nb.rel[j, STANDING] or lateral > 0.0 else 1.0
     room = free_distance(target, side * left, walls, need)
-    if room < need <= free_distance(target, -side * left, walls, need):
+    if room < need:
+        if free_distance(target, -side * left, walls, need) < need:
+            return 0.0 if follow else side
         side = -side
     return side
 
@@ -122,18 +128,23 @@ def change_lane(
     speed: float,
     overtaken: bool,
     walls: np.ndarray,
+    follow: bool,
     c: RuleConstants,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The overtaking preference and the overtake targets ``(k,)`` it steers round.
 
     An overtaker heads :func:`lane_change_angle` to its :func:`overtake_side` at ``speed``; an
-    overtaken robot (its lane already in ``pref``) goes no faster than it moves now.
+    overtaken robot (its lane already in ``pref``) goes no faster than it moves now. ``follow``:
+    as in :func:`overtake_side`.
     """
     passing = overtake_targets(nb, speed, c)
     if passing.any():
-        side = overtake_side(nb, passing, walls)
-        angle = lane_change_angle(nb, passing, side, c)
-        pref = rotate(nb.direction, side * angle) * speed
+        side = overtake_side(nb, passing, walls, follow)
+        if side == 0.0:
+            passing[:] = False
+        else:
+            angle = lane_change_angle(nb, passing, side, c)
+            pref = rotate(nb.direction, side * angle) * speed
     if overtaken:
         own = max(math.hypot(nb.velocity[0], nb.velocity[1]), c.moving_mps)
         pref = pref * min(1.0, own / max(speed, 1e-12))
