@@ -147,6 +147,15 @@ def _eval(args: argparse.Namespace) -> int:
     if args.quick:
         experiment = experiment.quick_version()
     _compile_notice()
+    if experiment.sweep:
+        from corca_env.evaluation.runner import evaluate_sweep
+
+        evaluate_sweep(
+            experiment, args.out, workers=args.workers, logs=args.logs,
+            plots_on=not args.no_plots,
+        )  # fmt: skip
+        print((Path(args.out) / "sweep.md").read_text(encoding="utf-8"))
+        return 0
     summary = evaluate(
         experiment,
         args.out,

@@ -102,3 +102,21 @@ def trajectories_png(
         ax.plot(*path[0, i], "o", ms=4, color="grey")
     ax.set(aspect="equal", title=title, xlabel="x (m)", ylabel="y (m)")
     return _png(fig)
+
+
+def sweep_png(rows: Sequence[Mapping[str, Any]], keys: Sequence[str], metric: str) -> bytes:
+    """``metric`` against the first swept value: one line per policy and per other-key values."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    lines: dict[str, list[tuple[Any, float]]] = {}
+    for row in rows:
+        others = ", ".join(f"{k}={row[k]}" for k in keys[1:])
+        label = f"{row['policy']} {others}".strip()
+        value = row[metric]
+        lines.setdefault(label, []).append((row[keys[0]], np.nan if value is None else value))
+    for label, points in lines.items():
+        xs, ys = zip(*points, strict=True)
+        ax.plot(xs, ys, marker="o", label=label)
+    ax.set(xlabel=keys[0], ylabel=metric, title=f"{metric} against {keys[0]}")
+    ax.legend()
+    return _png(fig)

@@ -16,7 +16,7 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -245,6 +245,58 @@ def evaluate(
             load_episode(_episode_path(out, task))
         _run([t for t in tasks if t not in done], out, workers)
         return _report(experiment, out, env_config, tasks, video, plots_on)
+
+
+SWEEP_METRICS = ("success_rate", "deadlocks", "collisions", "mean_speed_mps")
+"""Summary aggregates that a sweep tabulates and plots against the swept value."""
+
+
+def _slug(point: Mapping[str, Any]) -> str:
+    return ",".join(f"{key}={value}" for key, value in point.items()).replace("/", "_")
+
+
+def evaluate_sweep(
+    experiment: Experiment,
+    out_dir: str | Path,
+    workers: int = 1,
+    logs: bool = False,
+    plots_on: bool = True,
+) -> list[dict[str, Any]]:
+    """Run (or resume) every point of ``experiment.sweep`` and write the sweep report.
+
+    Point ``p`` is a whole experiment (:meth:`Experiment.points`) run by :func:`evaluate` in
+    ``points/<path=value,...>/``, so an interrupted sweep resumes where it stopped, episode by
+    episode. Then ``sweep.md`` and ``sweep.json`` (one row per point and policy: the swept
+    values and :data:`SWEEP_METRICS`) and, with plots on, ``plots/sweep_<metric>.png`` (the
+    metric against the first swept value, one line per policy and per value of the others).
+    No videos are made for the points.
+
+    Returns:
+        The rows of ``sweep.json``.
+    """
+    out = Path(out_dir)
+    points = experiment.points()  # every point validated before any run
+    rows: list[dict[str, Any]] = []
+    for point, single in points:
+        summary = evaluate(
+            single, out / "points" / _slug(point), workers, logs, video=False, plots_on=False
+        )
+        for policy, agg in summary.items():
+            rows.append({**point, "policy": policy, **{m: agg.get(m) for m in SWEEP_METRICS}})
+    keys = list(experiment.sweep)
+    head = [*keys, "policy", *SWEEP_METRICS]
+    lines = [f"# {experiment.name}: {experiment.scenario}, sweep of {', '.join(keys)}", ""]
+    lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for row in rows:
+        cells = [f"{v:.3f}" if isinstance(v, float) else str(v) for v in (row[h] for h in head)]
+        lines.append("| " + " | ".join(cells) + " |")
+    atomic_write(out / "sweep.md", "\n".join(lines) + "\n")
+    atomic_write(out / "sweep.json", json.dumps(_json_safe(rows), indent=1) + "\n")
+    if plots_on:
+        for metric in SWEEP_METRICS:
+            png = plots.sweep_png(rows, keys, metric)
+            atomic_write(out / "plots" / f"sweep_{metric}.png", png)
+    return rows
 
 
 def is_paper_protocol(experiment: Experiment) -> bool:

@@ -88,3 +88,35 @@ def test_adding_a_policy_reuses_the_finished_episodes(tmp_path: Path) -> None:
     )
     with pytest.raises(ConfigError, match="policy goal_seek"):
         evaluate(changed, tmp_path, plots_on=False, video=False)
+
+
+def test_a_sweep_is_a_grid_of_whole_experiments_with_a_table_and_resumes(tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    from corca_env.evaluation.runner import evaluate_sweep
+
+    grid = replace(
+        EXPERIMENT, episodes=1, sweep={"env.robot.drive": ["diff", "omni"], "seed": [0, 5]}
+    )
+    points = grid.points()
+    assert [p for p, _ in points] == [
+        {"env.robot.drive": d, "seed": s} for d in ("diff", "omni") for s in (0, 5)
+    ]
+    assert points[3][1].env == {"robot": {"drive": "omni"}} and points[3][1].seed == 5
+    assert not points[0][1].sweep
+    one = replace(EXPERIMENT, episodes=1, duration_s=3.0, sweep={"seed": [0, 1]})
+    rows = evaluate_sweep(one, tmp_path / "s", plots_on=False)
+    assert [(r["seed"], r["policy"]) for r in rows] == [
+        (0, "ORCA"), (0, "goal_seek"), (1, "ORCA"), (1, "goal_seek"),
+    ]  # fmt: skip
+    assert "| seed | policy | success_rate" in (tmp_path / "s" / "sweep.md").read_text()
+    episode = tmp_path / "s" / "points" / "seed=1" / "episodes" / "ORCA" / "00000.json"
+    before = episode.read_text()
+    assert evaluate_sweep(one, tmp_path / "s", plots_on=False) == rows  # resumed: nothing reruns
+    assert episode.read_text() == before
+    with pytest.raises(ConfigError, match=r"sweep\.policies"):
+        replace(EXPERIMENT, sweep={"policies": [[]]})
+    with pytest.raises(ConfigError, match=r"sweep\.seeds"):
+        replace(EXPERIMENT, sweep={"seeds": [0]})
+    with pytest.raises(ConfigError, match=r"sweep point \{'episodes': 0\}: episodes"):
+        replace(EXPERIMENT, sweep={"episodes": [1, 0]}).points()
