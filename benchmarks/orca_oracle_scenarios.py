@@ -1,6 +1,7 @@
 """Does ORCA itself clear the standard scenarios? RVO2 (pyrvo) against our kernel, kinematically.
 
-Usage: ``python benchmarks/orca_oracle_scenarios.py [--seeds 20] [--jitters 0.05,0.2,0.5]``.
+Usage: ``python benchmarks/orca_oracle_scenarios.py [--seeds 20] [--jitters 0.05,0.2,0.5]
+[--corridor-widths 2.0,2.2]``.
 
 For each scenario and seed the env builds the episode (starts, goals, walls); then two
 kinematic simulations run it for the scenario's duration at the env's 0.1 s step, without
@@ -9,7 +10,8 @@ physics, sensing or drive dynamics: RVO2 through ``pyrvo`` (``do_step``), and ou
 (radius = robot radius + safety margin, v_max 0.7 m/s) and the same goal seeking; a robot within
 the env's goal tolerance has arrived and is given a zero preferred velocity. Printed per scenario:
 the runs in which every robot arrived, and the mean share of robots that arrived. The jitter
-sweep reruns ``antipodal`` with larger start jitters. This separates what is ORCA's (both
+sweep reruns ``antipodal`` with larger start jitters; ``--corridor-widths`` runs ``corridor_headon``
+at those widths (only then). This separates what is ORCA's (both
 deadlock) from what is our port's or the env's (only ours, or only in the env).
 """
 
@@ -29,9 +31,13 @@ PARAMS = OrcaParams.from_yaml(configs_dir() / "policies" / "orca.yaml")
 SPEED, DT = 0.7, 0.1
 
 
-def episode(scenario: str, seed: int, jitter_m: float | None) -> tuple[np.ndarray, ...]:
+def episode(
+    scenario: str, seed: int, jitter_m: float | None, width_m: float | None = None
+) -> tuple[np.ndarray, ...]:
     """Starts ``(N, 2)``, goals ``(N, 2)``, walls ``(W, 2, 2)`` and (radius, tolerance, steps)."""
-    params = {} if jitter_m is None else {"jitter_m": jitter_m}
+    params: dict[str, float] = {} if jitter_m is None else {"jitter_m": jitter_m}
+    if width_m is not None:
+        params["width_m"] = width_m
     env = corca_env.parallel_env(scenario, scenario_params=params)
     env.reset(seed=seed)
     spec = env.spec
@@ -96,12 +102,14 @@ def run_ours(starts: np.ndarray, goals: np.ndarray, walls: np.ndarray, facts: np
     return int(arrived.sum())
 
 
-def report(label: str, scenario: str, seeds: int, jitter_m: float | None) -> None:
+def report(
+    label: str, scenario: str, seeds: int, jitter_m: float | None, width_m: float | None = None
+) -> None:
     """One table row: runs with every robot arrived, and the mean share arrived, per side."""
-    counts = {"rvo2": [], "ours": []}
+    counts: dict[str, list[int]] = {"rvo2": [], "ours": []}
     n = 0
     for seed in range(seeds):
-        case = episode(scenario, seed, jitter_m)
+        case = episode(scenario, seed, jitter_m, width_m)
         n = len(case[0])
         counts["rvo2"].append(run_rvo2(*case))
         counts["ours"].append(run_ours(*case))
@@ -116,11 +124,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--jitters", default="0.05,0.1,0.2,0.3,0.5")
+    parser.add_argument("--corridor-widths", default="", help="corridor_headon widths, a,b,...")
     args = parser.parse_args()
     print(
         "| case | RVO2 all arrived | RVO2 share arrived | ours all arrived | ours share arrived |"
     )
     print("|---|---|---|---|---|")
+    if args.corridor_widths:
+        for width in (float(w) for w in args.corridor_widths.split(",")):
+            report(f"corridor_headon {width:.1f} m", "corridor_headon", args.seeds, None, width)
+        return
     for scenario in ("antipodal", "antipodal_jittered", "crossing", "random_arena"):
         report(scenario, scenario, args.seeds, None)
     for jitter in (float(j) for j in args.jitters.split(",") if j):
