@@ -137,12 +137,6 @@ def cast_ring(
     return out
 
 
-def segments_cross(a: np.ndarray, b: np.ndarray, walls: np.ndarray) -> bool:
-    """Whether the segment ``a``-``b`` properly crosses any of ``walls`` ``(W, 4)``."""
-    walls = np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4)
-    return bool(segment_blocked(float(a[0]), float(a[1]), float(b[0]), float(b[1]), walls))
-
-
 @numba.njit(cache=True)
 def segment_blocked(ax: float, ay: float, bx: float, by: float, walls: np.ndarray) -> bool:
     """Whether the segment a-b properly crosses any wall ``(W, 4)`` (touching does not count)."""

@@ -18,23 +18,11 @@ import math
 import numba
 import numpy as np
 
+from corca_env.geometry import segment_blocked
+
 # counters accumulated by score_step
 NEAR, NEAR_ALL, FOUND, FOUND_ALL, GHOSTS, ROBOT_STEPS = range(6)
 NUM_COUNTERS = 6
-
-
-@numba.njit(cache=True)
-def _blocked(ax: float, ay: float, bx: float, by: float, walls: np.ndarray) -> bool:
-    """Whether the segment ``a``-``b`` properly crosses any of ``walls`` ``(W, 4)``."""
-    for w in range(walls.shape[0]):
-        px, py, qx, qy = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
-        d1 = (qx - px) * (ay - py) - (qy - py) * (ax - px)
-        d2 = (qx - px) * (by - py) - (qy - py) * (bx - px)
-        d3 = (bx - ax) * (py - ay) - (by - ay) * (px - ax)
-        d4 = (bx - ax) * (qy - ay) - (by - ay) * (qx - ax)
-        if d1 * d2 < 0.0 and d3 * d4 < 0.0:
-            return True
-    return False
 
 
 @numba.njit(cache=True)
@@ -128,7 +116,9 @@ def score_step(
                 continue
             counters[NEAR_ALL] += 1
             counters[FOUND_ALL] += matched[j]
-            if _blocked(positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1], walls):
+            if segment_blocked(
+                positions[i, 0], positions[i, 1], positions[j, 0], positions[j, 1], walls
+            ):
                 continue
             counters[NEAR] += 1
             counters[FOUND] += matched[j]
