@@ -154,6 +154,8 @@ def _eval(args: argparse.Namespace) -> int:
         logs=args.logs,
         video=not args.no_video,
         plots_on=not args.no_plots,
+        backend=args.backend,
+        address=args.address,
     )
     print((Path(args.out) / "table.md").read_text(encoding="utf-8"))
     keys = ("simulations", "deadlocks", "collisions", "success_rate", "mean_speed_mps")
@@ -259,9 +261,21 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--workers",
         type=int,
-        default=1,
         metavar="N",
-        help="worker processes; the results do not depend on it",
+        help="episodes at once (default: 1 process; with --backend ray, the CPUs Ray reports); "
+        "the results do not depend on it",
+    )
+    ev.add_argument(
+        "--backend",
+        choices=("process", "ray"),
+        default="process",
+        help="run the episodes in worker processes here, or as Ray tasks (the ray extra)",
+    )
+    ev.add_argument(
+        "--address",
+        metavar="ADDR",
+        help="with --backend ray: the cluster (HOST:PORT, ray://HOST:PORT or auto; default: a "
+        "local Ray for this run)",
     )
     ev.add_argument(
         "--out",

@@ -1,4 +1,4 @@
-"""Running an experiment: seeded episodes in worker processes, resumable, then the report files.
+"""Running an experiment: seeded episodes in worker processes or Ray tasks, resumable, then reports.
 
 Output folder layout: ``config.yaml`` (the resolved experiment), ``episodes/<policy>/<k>.json``
 (one per finished episode; a resumed run skips these), ``episodes.jsonl``, ``summary.json``,
@@ -25,10 +25,11 @@ import yaml
 from tqdm import tqdm
 
 from corca_env.atomic import atomic_write
-from corca_env.config import ConfigError, EnvConfig, to_dict
+from corca_env.config import ConfigError, EnvConfig, to_dict, unknown_choice_error
 from corca_env.envs.factory import resolve_config
 from corca_env.evaluation import plots
 from corca_env.evaluation.experiment import Experiment
+from corca_env.evaluation.ray_backend import import_ray, ray_session, run_tasks
 from corca_env.evaluation.report import (
     NOT_COMPARABLE,
     aggregate,
@@ -183,21 +184,40 @@ def _check_resume(out: Path, resolved: dict[str, Any]) -> None:
     atomic_write(saved, yaml.safe_dump(resolved, sort_keys=False))
 
 
-def _run(tasks: list[EpisodeTask], out: Path, workers: int) -> None:
+BACKENDS = ("process", "ray")
+"""Where episodes run: ``process`` (this machine's worker processes) or ``ray`` (Ray tasks)."""
+
+
+@contextlib.contextmanager
+def _results(
+    tasks: list[EpisodeTask], workers: int | None, backend: str, address: str | None
+) -> Iterator[Iterator[dict[str, Any]]]:
+    """The episode results of ``backend``, in the order they finish, for the ``with`` block."""
+    if backend == "ray":
+        with (
+            ray_session(address, workers) as count,
+            contextlib.closing(run_tasks(tasks, count)) as results,
+        ):
+            yield results
+    elif workers is None or workers <= 1:
+        yield map(run_episode, tasks)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with context.Pool(workers, initializer=_ignore_sigint) as pool:
+            yield pool.imap_unordered(run_episode, tasks)
+
+
+def _run(
+    tasks: list[EpisodeTask], out: Path, workers: int | None, backend: str, address: str | None
+) -> None:
     if not tasks:
         return
-    bar = tqdm(total=len(tasks), desc="episodes", unit="ep", dynamic_ncols=True)
-    results: Iterator[dict[str, Any]]
-    try:
-        if workers <= 1:
-            results = map(run_episode, tasks)
+    with _results(tasks, workers, backend, address) as results:
+        bar = tqdm(total=len(tasks), desc="episodes", unit="ep", dynamic_ncols=True)
+        try:
             _drain(results, tasks, out, bar)
-        else:
-            context = multiprocessing.get_context("spawn")
-            with context.Pool(workers, initializer=_ignore_sigint) as pool:
-                _drain(pool.imap_unordered(run_episode, tasks), tasks, out, bar)
-    finally:
-        bar.close()
+        finally:
+            bar.close()
 
 
 def _ignore_sigint() -> None:
@@ -218,21 +238,40 @@ def _drain(
 def evaluate(
     experiment: Experiment,
     out_dir: str | Path,
-    workers: int = 1,
+    workers: int | None = 1,
     logs: bool = False,
     video: bool = True,
     plots_on: bool = True,
+    backend: str = "process",
+    address: str | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Run (or resume) every episode of ``experiment`` and write the report files.
 
     Episode ``k`` of every policy uses seed ``experiment.seed + k``, so results do not depend on
-    ``workers`` or on interruptions.
+    ``workers``, on the backend or on interruptions.
+
+    Args:
+        experiment: The protocol.
+        out_dir: The report folder (an interrupted run resumes there).
+        workers: Episodes run at once. ``process``: worker processes (``None`` or 1: in this
+            process); ``ray``: Ray tasks in flight (``None``: the CPUs in Ray's resources).
+        logs: Also save full per-step episode logs.
+        video: Render the example video.
+        plots_on: Write the PNG figures.
+        backend: One of :data:`BACKENDS`.
+        address: The Ray cluster to run on (``ray`` only; ``None``: a local Ray).
 
     Returns:
         The per-policy aggregates written to ``summary.json`` (undefined values ``None``, so that
         the result prints as standard JSON).
     """
     out = Path(out_dir)
+    if backend not in BACKENDS:
+        raise unknown_choice_error("backend", backend, list(BACKENDS))
+    if address is not None and backend != "ray":
+        raise ConfigError(f"an address ({address}) is for --backend ray; add --backend ray")
+    if backend == "ray":
+        import_ray()  # a missing extra fails before any episode or lock
     for spec in experiment.policies:
         make_team(spec.name, **spec.params)  # a bad name or parameter fails before any worker
     env_config = resolve_config(experiment.scenario, experiment.scenario_params, **experiment.env)
@@ -243,7 +282,7 @@ def evaluate(
         done = [t for t in tasks if _episode_path(out, t).exists()]
         for task in done:  # a corrupt file fails now, not after the missing episodes have run
             load_episode(_episode_path(out, task))
-        _run([t for t in tasks if t not in done], out, workers)
+        _run([t for t in tasks if t not in done], out, workers, backend, address)
         return _report(experiment, out, env_config, tasks, video, plots_on)
 
 

@@ -41,7 +41,8 @@ def test_help_documents_every_flag_and_shows_defaults() -> None:
     render = _subparsers(parser)["render"].format_help()
     assert "(default: crossing)" in render and "(default: runs/episode.mp4)" in render
     evaluate = _subparsers(parser)["eval"].format_help()
-    assert "(default: 1)" in evaluate  # --workers
+    assert "(default: process)" in evaluate  # --backend
+    assert "default: 1 process" in evaluate  # --workers, whose default depends on --backend
     assert "(default: None)" not in evaluate and "(default: False)" not in evaluate
 
 
