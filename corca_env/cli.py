@@ -317,7 +317,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     tr = sub.add_parser(
         "train",
-        help="train a shared-parameter policy (train extra; corca train --help lists its flags)",
+        help="train a shared-parameter policy (train extra; --trainer rllib: the rllib extra; "
+        "corca train --help lists its flags)",
         add_help=False,
     )
     tr.add_argument("train_args", nargs=argparse.REMAINDER, help="passed to the trainer")

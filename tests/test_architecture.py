@@ -16,8 +16,9 @@ RANK = {
     "training": 6,
     "cli": 7, "__init__": 7,
 }  # fmt: skip
-# Deliberate, lazy exceptions: the registry's ``sb3:PATH`` factory imports the SB3 adapter only
-# when such a policy is asked for (torch stays out of the env), and the CLI dispatches to all.
+# Deliberate, lazy exceptions: the registry's ``sb3:PATH`` and ``rllib:PATH`` factories import
+# the SB3 and RLlib adapters (corca_env.training.policy, .rllib_policy) only when such a policy
+# is asked for, so that torch and Ray stay out of the env; and the CLI dispatches to all.
 ALLOWED_UPWARD = {("policies/registry.py", "training")}
 
 

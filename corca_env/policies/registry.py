@@ -45,6 +45,12 @@ def _sb3(path: str, **params: Any) -> Policy:
     return Sb3Policy(path, **params)
 
 
+def _rllib(path: str, **params: Any) -> Policy:
+    from corca_env.training.rllib_policy import RllibPolicy
+
+    return RllibPolicy(path, **params)
+
+
 _FACTORIES: dict[str, Callable[..., Policy]] = {
     "orca": _orca,
     "corca": _corca,
@@ -52,7 +58,7 @@ _FACTORIES: dict[str, Callable[..., Policy]] = {
     "random": _random,
 }
 
-_PREFIX_FACTORIES: dict[str, Callable[..., Policy]] = {"sb3": _sb3}
+_PREFIX_FACTORIES: dict[str, Callable[..., Policy]] = {"sb3": _sb3, "rllib": _rllib}
 """``prefix -> factory(arg, **params)`` for names written ``prefix:arg``."""
 
 POLICY_NAMES: tuple[str, ...] = (*_FACTORIES, *(f"{p}:PATH" for p in _PREFIX_FACTORIES))

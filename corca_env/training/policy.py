@@ -9,7 +9,6 @@ from __future__ import annotations
 import functools
 import os
 import tempfile
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -18,9 +17,10 @@ from gymnasium import spaces
 from stable_baselines3 import PPO
 
 from corca_env.atomic import publish
-from corca_env.config import EnvConfig, ObservationConfig, PerceptionConfig, SonarConfig
 from corca_env.data_types import RobotObservation
-from corca_env.sim import encoding as obs_encoding
+from corca_env.training.features import FlatFeatures, encode_frame, layout
+
+__all__ = ["LAYOUT_ATTRIBUTE", "Sb3Policy", "encode_frame", "layout", "load_model", "save_model"]
 
 LAYOUT_ATTRIBUTE = "corca_observation_layout"
 """Model attribute, saved in the zip, holding the training observation layout (:func:`layout`)."""
@@ -37,43 +37,6 @@ def save_model(model: Any, path: str | Path) -> None:
     except BaseException:
         Path(temp).unlink(missing_ok=True)
         raise
-
-
-def layout(config: EnvConfig) -> dict[str, float | int]:
-    """The facts of ``config`` that define the flat observation, to save with a model."""
-    return {
-        "neighbors": config.observation.neighbors,
-        "frame_stack": config.observation.frame_stack,
-        "sonar_range_max_m": config.sonar.range_max_m,
-        "perception_range_m": config.perception.range_m,
-    }
-
-
-def _layout_config(saved: Mapping[str, Any]) -> EnvConfig:
-    """A single-frame :class:`EnvConfig` that encodes observations like the training env did."""
-    return EnvConfig(
-        sonar=SonarConfig(range_min_m=0.0, range_max_m=float(saved["sonar_range_max_m"])),
-        perception=PerceptionConfig(range_m=float(saved["perception_range_m"])),
-        observation=ObservationConfig(neighbors=int(saved["neighbors"])),
-    )
-
-
-def encode_frame(observation: RobotObservation, config: EnvConfig) -> np.ndarray:
-    """One flat frame of ``observation`` as :func:`~corca_env.sim.encoding.encode_frames`."""
-    pose = np.array([[*observation.position_world, observation.heading_rad]])
-    table = observation.neighbors[None, :, :]
-    return obs_encoding.encode_frames(
-        config,
-        observation.sonar_ranges_m[None, :],
-        pose,
-        observation.velocity_world[None, :],
-        np.array([observation.turn_rate_radps]),
-        observation.goal_world[None, :],
-        np.array([observation.max_speed_mps]),
-        np.array([observation.max_turn_rate_radps]),
-        table,
-        np.array([len(observation.neighbors)]),
-    )[0]
 
 
 @functools.lru_cache(maxsize=8)
@@ -106,15 +69,13 @@ class Sb3Policy:
     def __init__(self, path: str | Path, deterministic: bool = True) -> None:
         self.model = load_model(path)
         self.deterministic = deterministic
-        self._size = spaces.flatdim(self.model.observation_space)
+        size = spaces.flatdim(self.model.observation_space)
         saved = getattr(self.model, LAYOUT_ATTRIBUTE, None)
-        self._config = _layout_config(saved) if saved else None
-        self._stack = int(saved["frame_stack"]) if saved else 1
-        self._frames: np.ndarray | None = None
+        self._features = FlatFeatures(size, saved, "sb3 policy")
 
     def reset(self, seed: int | None = None) -> None:
         """Forget stacked frames; ``seed`` is unused (sampling draws from torch's generator)."""
-        self._frames = None
+        self._features.reset()
 
     def act(self, observation: RobotObservation) -> np.ndarray:
         """The model's action, in ``[-1, 1]^2``, for this robot's observation."""
@@ -122,19 +83,3 @@ class Sb3Policy:
             self._features(observation), deterministic=self.deterministic
         )
         return np.clip(np.asarray(action, dtype=np.float64).reshape(2), -1.0, 1.0)
-
-    def _features(self, observation: RobotObservation) -> np.ndarray:
-        flat = observation.flat
-        if flat is not None and flat.size == self._size:
-            return np.asarray(flat, dtype=np.float32)
-        if self._config is None:
-            raise ValueError(
-                f"sb3 policy: the observation has {0 if flat is None else flat.size} entries, the "
-                f"model expects {self._size} and saved no layout to re-encode it"
-            )
-        frame = encode_frame(observation, self._config)
-        if self._frames is None:
-            self._frames = np.tile(frame, self._stack)
-        else:
-            self._frames = np.concatenate((self._frames[frame.size :], frame))
-        return self._frames

@@ -35,6 +35,12 @@ from corca_env.training.vec_env import CorcaVecEnv
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``corca train`` and ``train/train_ppo.py``."""
     parser = argparse.ArgumentParser(prog="corca train", description=__doc__)
+    parser.add_argument(
+        "--trainer",
+        choices=("sb3", "rllib"),
+        default="sb3",
+        help="sb3 (this trainer) or rllib (RLlib PPO, the rllib extra: --trainer rllib --help)",
+    )
     parser.add_argument("--config", default=str(configs_dir() / "train" / "ppo.yaml"))
     parser.add_argument(
         "--scenario",
