@@ -4,7 +4,8 @@ Runs every episode through the evaluation API with ``--workers`` processes, then
 short episode per policy in this process to split the cost of a step into physics, sonar,
 perception, observation encoding, metrics, the rest of the env, and the policy. Prints the wall
 time, simulated seconds per wall second and the breakdown. ``--fraction 0.01`` runs 1 % of the
-episode time (quick check); ``--policies orca`` restricts the set.
+episode time (quick check); ``--policies orca`` restricts the set; ``--backend ray`` runs the
+episodes as Ray tasks (the ray extra; its wall time includes Ray's start-up).
 """
 
 from __future__ import annotations
@@ -76,6 +77,11 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=120)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--policies", default="orca,corca")
+    parser.add_argument("--backend", choices=("process", "ray"), default="process")
+    parser.add_argument("--address", help="--backend ray: a cluster (default: a local Ray)")
+    parser.add_argument(
+        "--no-breakdown", action="store_true", help="skip the per-step cost profile"
+    )
     args = parser.parse_args()
     duration = 3600.0 * args.fraction
     names = [p for p in args.policies.split(",") if p]
@@ -89,21 +95,30 @@ def main() -> None:
     )
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        summary = evaluate(experiment, out, workers=args.workers, plots_on=False, video=False)
+        summary = evaluate(
+            experiment,
+            out,
+            workers=args.workers,
+            plots_on=False,
+            video=False,
+            backend=args.backend,
+            address=args.address,
+        )
         wall = time.perf_counter() - start
     simulated = duration * args.episodes * len(names)
     steps = simulated / 0.1
     print(
         f"protocol: {len(names)} policies x {args.episodes} episodes x {duration:.0f} s, 8 robots"
     )
-    print(f"  wall time            {wall:9.1f} s ({wall / 60:.1f} min) with {args.workers} workers")
+    where = f"{args.workers} workers, {args.backend} backend"
+    print(f"  wall time            {wall:9.1f} s ({wall / 60:.1f} min) with {where}")
     print(f"  simulated / wall     {simulated / wall:9.0f} s/s")
     print(f"  env steps / s        {steps / wall:9.0f} (all workers)")
     for name in names:
         agg = summary[name]
         speed = agg["mean_speed_mps"]
         print(f"  {name}: deadlocks {agg['deadlocks']:.0f}, mean speed {speed:.3f} m/s")
-    for name in names:
+    for name in names if not args.no_breakdown else ():
         print(f"per-step cost, {name} (one 300 s episode in this process), microseconds:")
         for phase, us in sorted(breakdown(name, 300.0).items(), key=lambda kv: -kv[1]):
             print(f"  {phase:40s} {us:8.1f}")

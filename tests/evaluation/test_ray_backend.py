@@ -204,3 +204,17 @@ def test_an_address_without_the_ray_backend_is_refused(
     )
     assert code == 2
     assert "add --backend ray" in _one_line(capsys)
+
+
+def test_ctrl_c_stops_a_ray_run_in_one_line_and_keeps_its_episodes(tmp_path: Path) -> None:
+    out = tmp_path / "ray"
+    command = _eval(_experiment(tmp_path), out, "--backend", "ray", "--workers", "1")
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 240
+    while not list(out.glob("episodes/*/*.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and "finished episodes" in err and "resumes" in err
+    assert list(out.glob("episodes/*/*.json")) and not (out / runner.LOCK_NAME).exists()
