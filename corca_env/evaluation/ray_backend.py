@@ -4,9 +4,9 @@ Each episode is one Ray task running :func:`~corca_env.evaluation.rollout.run_ep
 same function the process pool runs, so the episode files and the summary do not depend on the
 backend. With no address a new local Ray starts for the run (on the loopback interface only,
 even when a cluster runs on this machine) and stops after it; with one (``HOST:PORT`` of a
-cluster's head, ``ray://HOST:PORT`` for Ray Client, or ``auto``) the run connects to that
-cluster, whose nodes need the same corca-env installed. At most ``workers`` tasks are in
-flight, by default one per CPU that Ray reports.
+cluster's head, ``ray://HOST:PORT`` for Ray Client, which needs ``ray[client]``, or ``auto``)
+the run connects to that cluster, whose nodes need the same corca-env installed. At most
+``workers`` tasks are in flight, by default one per CPU that Ray reports.
 """
 
 from __future__ import annotations
@@ -106,6 +106,11 @@ def ray_session(address: str | None, workers: int | None) -> Iterator[int]:
             options["num_cpus"] = workers
     try:
         ray.init(**options)
+    except ImportError as err:  # ray:// without Ray Client's own packages
+        raise ConfigError(
+            f"--address {address}: Ray Client needs packages that are not installed ({err}); "
+            "pip install 'ray[client]', or pass the head's HOST:PORT without ray://"
+        ) from None
     except (ConnectionError, TimeoutError) as err:
         lines = str(err).splitlines()
         raise _refused(str(address), lines[0] if lines else type(err).__name__) from None
