@@ -131,15 +131,14 @@ def run_tasks(tasks: Iterable[EpisodeTask], workers: int) -> Generator[dict[str,
     remote = ray.remote(num_cpus=1)(run_episode)
     queue = iter(tasks)
     pending = [remote.remote(task) for task in _take(queue, workers)]
-    try:
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            pending += [remote.remote(task) for task in _take(queue, len(done))]
-            for ref in done:
-                yield ray.get(ref)
-    finally:
-        for ref in pending:  # interrupted: stop the episodes still running
-            ray.cancel(ref, force=True)
+    # Interrupted, the tasks in flight end with this driver's job at ``ray.shutdown()``; no
+    # ``ray.cancel``: cancelling a task as it completes can crash Ray's core worker (seen with
+    # Ray 2.61 on Ctrl-C).
+    while pending:
+        done, pending = ray.wait(pending, num_returns=1)
+        pending += [remote.remote(task) for task in _take(queue, len(done))]
+        for ref in done:
+            yield ray.get(ref)
 
 
 def _take(queue: Iterator[EpisodeTask], count: int) -> list[EpisodeTask]:

@@ -94,7 +94,11 @@ def ppo_config(config: TrainConfig) -> Any:
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
     specs = config.env_specs()
-    robots = sum(spec.build().num_robots for spec in specs)
+    robots = 0
+    for spec in specs:
+        probe = spec.build()
+        robots += probe.num_robots
+        probe.close()
     ppo = config.ppo
     model = DefaultModelConfig(fcnet_hiddens=list(ppo.net_arch), fcnet_activation="tanh")
     plain = [
@@ -190,7 +194,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     atomic_write(run / "command.txt", command)
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")  # a loopback-only Ray
-    ray.init(address="local", include_dashboard=False, logging_level="ERROR")
+    # One CPU per env runner at least (each reserves one), as SB3's subprocess copies would take.
+    cpus = max(os.cpu_count() or 1, config.n_envs)
+    ray.init(address="local", num_cpus=cpus, include_dashboard=False, logging_level="ERROR")
     try:
         algo = ppo_config(config).build_algo()
         steps, lines = 0, []
