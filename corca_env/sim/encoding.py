@@ -16,8 +16,6 @@ its order.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numba
 import numpy as np
 
@@ -83,36 +81,21 @@ def encode_frames(
     """One frame for every robot, ``(N, frame_size)`` ``float32``, clipped to the space."""
     out = np.empty((len(poses), frame_size(config)), dtype=np.float32)
     _encode(
-        FrameInput(
-            sonar_m, poses, velocities, turn_rates, goals, max_speeds, max_turn_rates,
-            neighbor_table, neighbor_counts,
-        ),
-        Scales(config.sonar.range_max_m, config.perception.range_m, config.observation.neighbors),
+        sonar_m,
+        poses,
+        velocities,
+        turn_rates,
+        goals,
+        max_speeds,
+        max_turn_rates,
+        neighbor_table,
+        neighbor_counts,
+        config.sonar.range_max_m,
+        config.perception.range_m,
+        config.observation.neighbors,
         out,
-    )  # fmt: skip
+    )
     return out
-
-
-class FrameInput(NamedTuple):
-    """Every robot's arrays that one frame encodes (see :func:`encode_frames`)."""
-
-    sonar_m: np.ndarray
-    poses: np.ndarray
-    velocities: np.ndarray
-    turn_rates: np.ndarray
-    goals: np.ndarray
-    max_speeds: np.ndarray
-    max_turn_rates: np.ndarray
-    table: np.ndarray
-    counts: np.ndarray
-
-
-class Scales(NamedTuple):
-    """Normalizers of the frame: sonar range, perception range, and the neighbour slot count."""
-
-    sonar_range_m: float
-    perception_range_m: float
-    slots: int
 
 
 @numba.njit(cache=True)
@@ -121,12 +104,22 @@ def _clip1(value: float) -> float:
 
 
 @numba.njit(cache=True)
-def _encode(inputs: FrameInput, scales: Scales, out: np.ndarray) -> None:
+def _encode(
+    sonar_m: np.ndarray,
+    poses: np.ndarray,
+    velocities: np.ndarray,
+    turn_rates: np.ndarray,
+    goals: np.ndarray,
+    max_speeds: np.ndarray,
+    max_turn_rates: np.ndarray,
+    table: np.ndarray,
+    counts: np.ndarray,
+    sonar_range_m: float,
+    perception_range_m: float,
+    slots: int,
+    out: np.ndarray,
+) -> None:
     """Write every robot's frame into ``out`` (layout in the module docstring)."""
-    sonar_m, poses, velocities, turn_rates, goals, max_speeds, max_turn_rates, table, counts = (
-        inputs
-    )
-    sonar_range_m, perception_range_m, slots = scales
     sonar_count = sonar_m.shape[1]
     for i in range(poses.shape[0]):
         c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
