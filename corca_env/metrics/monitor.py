@@ -62,7 +62,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -217,35 +216,26 @@ def _stall_clock(
         counts[_STALLS] += waited == counts[_N_DEADLOCK]
 
 
-class MonitorInput(NamedTuple):
-    """The arrays of a :class:`StepRecord` that the monitor reads, for its kernel."""
-
-    velocities: np.ndarray
-    turn_rates: np.ndarray
-    active: np.ndarray
-    at_goal: np.ndarray
-    positions: np.ndarray
-    goals: np.ndarray
-    touching: np.ndarray
-
-
-class MonitorState(NamedTuple):
-    """The monitor's preallocated state: int rows, float rows and the event counts."""
-
-    ints: np.ndarray
-    floats: np.ndarray
-    counts: np.ndarray
-
-
 @njit(cache=True)
-def _step(record: MonitorInput, state: MonitorState, params: np.ndarray, flags: np.ndarray) -> None:
+def _step(
+    vel: np.ndarray,
+    turn: np.ndarray,
+    active: np.ndarray,
+    at_goal: np.ndarray,
+    pos: np.ndarray,
+    goals: np.ndarray,
+    touching: np.ndarray,
+    ints: np.ndarray,
+    floats: np.ndarray,
+    counts: np.ndarray,
+    params: np.ndarray,
+    flags: np.ndarray,
+) -> None:
     """Advance the monitor by one step (definitions in the module docstring); fill ``flags``.
 
     ``params`` holds ``v_halt_mps, w_halt_radps, stuck_speed_mps, progress_eps_m``; ``flags``
     arrives all False.
     """
-    vel, turn, active, at_goal, pos, goals, touching = record
-    ints, floats, counts = state
     n = vel.shape[0]
     counts[_STEP] += 1
     step = counts[_STEP]
@@ -445,14 +435,19 @@ class DeadlockMonitor:
         """Advance by one step and return the per-robot flags (fresh arrays each step)."""
         flags = np.zeros((5, self._floats.shape[1]), dtype=np.bool_)
         _step(
-            MonitorInput(
-                record.velocities_world, record.turn_rates_radps, record.active, record.at_goal,
-                record.positions_world, record.goals_world, record.touching,
-            ),
-            MonitorState(self._ints, self._floats, self._counts),
+            record.velocities_world,
+            record.turn_rates_radps,
+            record.active,
+            record.at_goal,
+            record.positions_world,
+            record.goals_world,
+            record.touching,
+            self._ints,
+            self._floats,
+            self._counts,
             self._params,
             flags,
-        )  # fmt: skip
+        )
         return fast_frozen(
             MonitorFlags, halted=flags[0], in_overlap=flags[1], in_deadlock=flags[2],
             stuck=flags[3], stalled=flags[4],

@@ -47,7 +47,6 @@ sweep against the running minimum, about O(N) per step for a fleet that keeps it
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -141,34 +140,25 @@ def _closest_pair_sq(pos: np.ndarray, active: np.ndarray, order: np.ndarray, bes
     return best
 
 
-class FoldInput(NamedTuple):
-    """The step's arrays that :func:`_fold` reads: speeds, positions, goals, active, arrivals."""
-
-    speeds: np.ndarray
-    positions: np.ndarray
-    goals: np.ndarray
-    active: np.ndarray
-    arrived: np.ndarray
-
-
-class Tallies(NamedTuple):
-    """The running totals :func:`_fold` updates in place (layout in the module's constants)."""
-
-    track: np.ndarray
-    order: np.ndarray
-    totals: np.ndarray
-    samples: np.ndarray
-    histogram: np.ndarray
-
-
 @njit(cache=True)
-def _fold(step: FoldInput, tallies: Tallies, v_halt: float, bin_width: float) -> int:
+def _fold(
+    speeds: np.ndarray,
+    pos: np.ndarray,
+    goals: np.ndarray,
+    active: np.ndarray,
+    arrived: np.ndarray,
+    track: np.ndarray,
+    order: np.ndarray,
+    totals: np.ndarray,
+    samples: np.ndarray,
+    histogram: np.ndarray,
+    v_halt: float,
+    bin_width: float,
+) -> int:
     """Fold one step's speeds, separation and paths into the totals; return the arrivals.
 
     Without arrivals the step's goals are also stored as the next step's "goals pursued".
     """
-    speeds, pos, goals, active, arrived = step
-    track, order, totals, samples, histogram = tallies
     n = pos.shape[0]
     scratch = track[_SCRATCH]
     k = 0
@@ -258,14 +248,16 @@ class EpisodeMetrics:
         flags = self.monitor.update(record)
         self.in_group_stall = self.group_stall.update(record.positions_world, flags.stalled)
         if _fold(
-            FoldInput(
-                self.monitor.speeds,
-                record.positions_world,
-                record.goals_world,
-                record.active,
-                record.arrived,
-            ),
-            Tallies(self._track, self._order, self._totals, self._samples, self._histogram),
+            self.monitor.speeds,
+            record.positions_world,
+            record.goals_world,
+            record.active,
+            record.arrived,
+            self._track,
+            self._order,
+            self._totals,
+            self._samples,
+            self._histogram,
             self.config.v_halt_mps,
             self.config.speed_bin_mps,
         ):
