@@ -306,43 +306,43 @@ class Episode:
         return self._frames.copy()
 
     def observation_batch(self, rows: np.ndarray, agents: tuple[str, ...]) -> ObservationBatch:
-        """The structured observations of robots ``rows`` (named ``agents``), read-only.
+        """The structured observations of robots ``rows`` (named ``agents``).
 
         Each row holds only what that robot senses or knows of itself: odometry, goal, sonar,
         the perceived neighbours, the known walls within ``perception.wall_range_m`` and the
-        flat RL vector of the same step. Every array is read-only: the step's arrays are
-        replaced, never modified, by the next step, so a batch stays valid after it.
+        flat RL vector of the same step. The step's arrays are fresh copies (never views of
+        the core's state); the robots' fixed facts (radii, footprints, limits) are read-only
+        arrays shared for the episode.
         """
         assert self._frames is not None
         static = self._static
         schedule = self.schedule
-        at_goal = schedule.parked | (self._distances <= self.config.goal_tolerance_m)
-        if len(rows) == self.num_robots:  # every robot in order: views, no gathers
-            pick = _whole
+        index: np.ndarray | slice = rows
+        if len(rows) == self.num_robots:  # every robot in order: plain copies, no gathers
+            index = slice(None)
         else:
             static = {name: values[rows] for name, values in static.items()}
-            pick = _gather(rows)
         walls = self.spec.walls
-        poses = pick(self.poses)
+        poses = self.poses[index]  # the core's own array for all robots: only read here
         near = walls_within(poses, walls, self.config.perception.wall_range_m)
         return fast_frozen(
             ObservationBatch,
             agents=agents,
             time_s=self.time_s,
-            positions_world=_frozen(poses[:, :2]),
-            headings_rad=_frozen(poses[:, 2]),
-            velocities_world=_frozen(pick(self.velocities)),
-            turn_rates_radps=_frozen(pick(self.turn_rates)),
-            goals_world=_frozen(pick(schedule.goals)),
-            at_goal=_frozen(pick(at_goal)),
-            sonar_ranges_m=_frozen(pick(self.sonar_m)),
-            neighbors=_frozen(pick(self.neighbors.table)),
-            neighbor_counts=_frozen(pick(self.neighbors.counts)),
+            positions_world=poses[:, :2].copy(),
+            headings_rad=poses[:, 2].copy(),
+            velocities_world=self.velocities[index].copy(),
+            turn_rates_radps=self.turn_rates[index].copy(),
+            goals_world=schedule.goals[index].copy(),
+            at_goal=(schedule.parked | (self._distances <= self.config.goal_tolerance_m))[index],
+            sonar_ranges_m=self.sonar_m[index].copy(),
+            neighbors=self.neighbors.table[index].copy(),
+            neighbor_counts=self.neighbors.counts[index].copy(),
             walls=walls,
-            walls_near=_frozen(near),
+            walls_near=near,
             drive=self.config.robot.drive,
             dt_s=self.config.sim.dt_s,
-            flat=_frozen(pick(self._frames)),
+            flat=self._frames[index].copy(),
             **static,
         )
 
@@ -380,18 +380,3 @@ class Episode:
                 out[f"estimator_{key}"] = None if value != value else value  # NaN: undefined
         return out
 
-
-def _frozen(values: np.ndarray) -> np.ndarray:
-    """A read-only view of ``values`` (the core's own array stays writable for the core)."""
-    view = values.view()
-    view.flags.writeable = False
-    return view
-
-
-def _whole(values: np.ndarray) -> np.ndarray:
-    return values
-
-
-def _gather(rows: np.ndarray) -> Any:
-    """A function taking ``rows`` of an array (a fresh copy)."""
-    return lambda values: values[rows]

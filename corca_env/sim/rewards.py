@@ -104,10 +104,15 @@ class RewardTable:
         self._on = [
             (k, kernel) for k, kernel in enumerate(REWARD_KERNELS.values()) if self.weights[k]
         ]
+        self._zeros = np.zeros((len(REWARD_TERMS), 0))
 
     def unweighted(self, inputs: RewardInputs) -> np.ndarray:
         """``(K, N)`` unweighted terms; rows of terms weighted 0 stay zero (never computed)."""
-        out = np.zeros((len(REWARD_TERMS), len(inputs.progress_m)))
+        n = len(inputs.progress_m)
+        if self._zeros.shape[1] != n:
+            self._zeros = np.zeros((len(REWARD_TERMS), n))
+        out = self._zeros.copy()
+        config = self.config
         for k, kernel in self._on:
-            out[k] = kernel(inputs, self.config)
+            out[k] = kernel(inputs, config)
         return out

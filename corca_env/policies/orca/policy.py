@@ -107,8 +107,16 @@ class OrcaController:
             batch: The robots' own observations.
             rows: Which generators the batch's rows use (``None``: all, in order).
         """
+        return self._preferred(batch, rows, *self._speeds_and_radii(batch))
+
+    def _preferred(
+        self,
+        batch: ObservationBatch,
+        rows: np.ndarray | None,
+        max_speeds: np.ndarray,
+        radii: np.ndarray,
+    ) -> np.ndarray:
         p = self.params
-        max_speeds, radii = self._speeds_and_radii(batch)
         pref = seek_velocities(
             p, batch.positions_world, batch.goals_world, max_speeds, radii, batch.radii_m,
             batch.walls, batch.walls_near,
@@ -140,7 +148,7 @@ class OrcaController:
         """
         p = self.params
         max_speeds, radii = self._speeds_and_radii(batch)
-        pref = self.preferred_velocities(batch, rows) if prefs is None else prefs
+        pref = self._preferred(batch, rows, max_speeds, radii) if prefs is None else prefs
         states = np.column_stack(
             (batch.positions_world, batch.velocities_world, pref, radii, max_speeds)
         )
