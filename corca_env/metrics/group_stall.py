@@ -26,15 +26,19 @@ class GroupStallMonitor:
 
     def __init__(self, zone_radii_m: np.ndarray) -> None:
         self._zones = np.asarray(zone_radii_m, dtype=float)
-        self._grouped = np.zeros(len(self._zones), dtype=bool)
+        self._none = np.zeros(len(self._zones), dtype=bool)
+        self._none.flags.writeable = False  # shared "nobody grouped" answer
+        self._grouped = self._none
         self.group_stalls = 0
         self.group_stall_steps = 0
 
     def update(self, positions: np.ndarray, stalled: np.ndarray) -> np.ndarray:
         """Fold one step in; return ``(N,)`` the robots in a group stall now."""
+        if np.count_nonzero(stalled) < 2:  # the common case: no group can exist
+            self._grouped = self._none
+            return self._none
         grouped = np.zeros(len(self._zones), dtype=bool)
-        if np.count_nonzero(stalled) >= 2:  # else no group can exist: nothing to compute
-            self.group_stalls += _group(positions, stalled, self._zones, self._grouped, grouped)
+        self.group_stalls += _group(positions, stalled, self._zones, self._grouped, grouped)
         self._grouped = grouped
         self.group_stall_steps += int(np.count_nonzero(grouped))
         return grouped
