@@ -379,4 +379,3 @@ class Episode:
             for key, value in self.quality.summary().items():
                 out[f"estimator_{key}"] = None if value != value else value  # NaN: undefined
         return out
-
