@@ -22,19 +22,10 @@ def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarr
 def walls_within(poses: np.ndarray, walls: np.ndarray, range_m: float) -> np.ndarray:
     """``(P, W)`` bool: which wall segments ``(W, 2, 2)`` lie within ``range_m`` of each point.
 
-    ``poses`` rows start with ``(x, y)`` (poses or positions alike); the same distances as
-    :func:`point_segment_distance`, compared in the kernel.
+    ``poses`` rows start with ``(x, y)`` (poses or positions alike): the distances of
+    :func:`point_segment_distance`, compared in the same compiled call.
     """
-    out = np.empty((poses.shape[0], walls.shape[0]), dtype=np.bool_)
-    for s in range(walls.shape[0]):
-        ax, ay = walls[s, 0, 0], walls[s, 0, 1]
-        ex, ey = walls[s, 1, 0] - ax, walls[s, 1, 1] - ay
-        length_sq = max(ex * ex + ey * ey, 1e-300)
-        for p in range(poses.shape[0]):
-            wx, wy = poses[p, 0] - ax, poses[p, 1] - ay
-            t = min(max((wx * ex + wy * ey) / length_sq, 0.0), 1.0)
-            out[p, s] = math.hypot(wx - t * ex, wy - t * ey) <= range_m
-    return out
+    return _point_segment_distance(poses, walls) <= range_m
 
 
 @numba.njit(cache=True)

@@ -16,6 +16,8 @@ import math
 import numpy as np
 from numba import njit
 
+from corca_env.metrics.monitor import find_root, union_sets
+
 
 class GroupStallMonitor:
     """Counts group-stall formations and group-stalled robot-steps, one step at a time.
@@ -67,28 +69,19 @@ def _group(
                 continue
             dx, dy = positions[i, 0] - positions[j, 0], positions[i, 1] - positions[j, 1]
             if math.hypot(dx, dy) < zones[i] + zones[j]:
-                a, b = _root(parent, i), _root(parent, j)
-                parent[max(a, b)] = min(a, b)
+                union_sets(parent, i, j)
     size = np.zeros(n, dtype=np.int64)
     old = np.zeros(n, dtype=np.bool_)
     for i in range(n):
         if stalled[i]:
-            r = _root(parent, i)
+            r = find_root(parent, i)
             size[r] += 1
             old[r] = old[r] or before[i]
     formed = 0
     for i in range(n):
-        if stalled[i] and size[_root(parent, i)] >= 2:
+        if stalled[i] and size[find_root(parent, i)] >= 2:
             grouped[i] = True
     for r in range(n):
         if size[r] >= 2 and not old[r]:
             formed += 1
     return formed
-
-
-@njit(cache=True)
-def _root(parent: np.ndarray, i: int) -> int:
-    while parent[i] != i:
-        parent[i] = parent[parent[i]]
-        i = parent[i]
-    return i

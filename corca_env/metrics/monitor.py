@@ -144,7 +144,7 @@ def steps_for(duration_s: float, dt_s: float) -> int:
 
 
 @njit(cache=True)
-def _find(parent: np.ndarray, a: int) -> int:
+def find_root(parent: np.ndarray, a: int) -> int:
     """Union-find root of ``a``, halving the path on the way."""
     while parent[a] != a:
         parent[a] = parent[parent[a]]
@@ -153,9 +153,9 @@ def _find(parent: np.ndarray, a: int) -> int:
 
 
 @njit(cache=True)
-def _union(parent: np.ndarray, a: int, b: int) -> None:
+def union_sets(parent: np.ndarray, a: int, b: int) -> None:
     """Join the sets of ``a`` and ``b``; the lower index becomes the root."""
-    ra, rb = _find(parent, a), _find(parent, b)
+    ra, rb = find_root(parent, a), find_root(parent, b)
     if ra < rb:
         parent[rb] = ra
     elif rb < ra:
@@ -170,9 +170,9 @@ def _labels(adjacency: np.ndarray) -> np.ndarray:
     for a in range(m):
         for b in range(a + 1, m):
             if adjacency[a, b]:
-                _union(parent, a, b)
+                union_sets(parent, a, b)
     for a in range(m):
-        parent[a] = _find(parent, a)
+        parent[a] = find_root(parent, a)
     return parent
 
 
@@ -284,9 +284,9 @@ def _step(
             dx, dy = pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1]
             reach = zone[i] + zone[j]
             if dx * dx + dy * dy < reach * reach:
-                _union(parent, a, b)
+                union_sets(parent, a, b)
     for a in range(m):
-        parent[a] = _find(parent, a)
+        parent[a] = find_root(parent, a)
         size[parent[a]] += 1
     new[:] = -1
     clustered = 0
