@@ -107,7 +107,6 @@ class CorcaParallelEnv(ParallelEnv):
         self.possible_agents = [f"robot_{i}" for i in range(self.num_robots)]
         self.agents: list[str] = []
         self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
-        self._live: set[str] = set()
         self._observation_space = observation_space(self.config)
         self._action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.observation_spaces = dict.fromkeys(self.possible_agents, self._observation_space)
@@ -148,7 +147,6 @@ class CorcaParallelEnv(ParallelEnv):
         """Start an episode; ``seed`` reseeds every generator, ``None`` continues the stream."""
         self.core.reset(seed)
         self.agents = list(self.possible_agents)
-        self._live = set(self.agents)
         frames = self.core.flat_observations
         observations = {agent: frames[i] for i, agent in enumerate(self.agents)}
         if self._renderer is not None:
@@ -211,7 +209,6 @@ class CorcaParallelEnv(ParallelEnv):
         step = self.core.advance(commands)
         if self.core.live_changed:
             self.agents = [self.possible_agents[i] for i in np.flatnonzero(self.core.live)]
-            self._live = set(self.agents)
         if self.render_mode == "human":
             self.render()
         return step
