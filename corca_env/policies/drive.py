@@ -141,22 +141,38 @@ def _track(
     """Compiled body of :func:`velocities_to_actions`."""
     actions = np.zeros((velocities.shape[0], 2))
     for i in range(velocities.shape[0]):
-        ux, uy = velocities[i, 0], velocities[i, 1]
-        if omni:
-            c, s = math.cos(headings[i]), math.sin(headings[i])
-            bx, by = (c * ux + s * uy) / max_speeds[i], (-s * ux + c * uy) / max_speeds[i]
-            norm = max(math.hypot(bx, by), 1.0)
-            actions[i, 0], actions[i, 1] = bx / norm, by / norm
-            continue
-        speed = math.hypot(ux, uy)
-        if speed == 0.0:
-            continue
-        err = (math.atan2(uy, ux) - headings[i] + math.pi) % (2.0 * math.pi) - math.pi
-        limit = max_turn_rates[i]
-        brake = math.sqrt(2.0 * max_turn_accels[i] * abs(err)) if err != 0.0 else 0.0
-        cap = min(limit, brake)
-        turn = min(max(err / (heading_steps * dt_s), -cap), cap)
-        forward = 0.0 if abs(err) > turn_in_place_rad else max(0.0, speed * math.cos(err))
-        actions[i, 0] = min(forward, max_speeds[i]) / max_speeds[i]
-        actions[i, 1] = turn / limit
+        actions[i, 0], actions[i, 1] = track_row(
+            velocities[i, 0], velocities[i, 1], headings[i], max_speeds[i], max_turn_rates[i],
+            max_turn_accels[i], dt_s, omni, turn_in_place_rad, heading_steps,
+        )  # fmt: skip
     return actions
+
+
+@njit(cache=True)
+def track_row(
+    ux: float,
+    uy: float,
+    heading: float,
+    max_speed: float,
+    max_turn_rate: float,
+    max_turn_accel: float,
+    dt_s: float,
+    omni: bool,
+    turn_in_place_rad: float,
+    heading_steps: float,
+) -> tuple[float, float]:
+    """One robot's normalized action for the desired velocity ``(ux, uy)`` (the law above)."""
+    if omni:
+        c, s = math.cos(heading), math.sin(heading)
+        bx, by = (c * ux + s * uy) / max_speed, (-s * ux + c * uy) / max_speed
+        norm = max(math.hypot(bx, by), 1.0)
+        return bx / norm, by / norm
+    speed = math.hypot(ux, uy)
+    if speed == 0.0:
+        return 0.0, 0.0
+    err = (math.atan2(uy, ux) - heading + math.pi) % (2.0 * math.pi) - math.pi
+    brake = math.sqrt(2.0 * max_turn_accel * abs(err)) if err != 0.0 else 0.0
+    cap = min(max_turn_rate, brake)
+    turn = min(max(err / (heading_steps * dt_s), -cap), cap)
+    forward = 0.0 if abs(err) > turn_in_place_rad else max(0.0, speed * math.cos(err))
+    return min(forward, max_speed) / max_speed, turn / max_turn_rate

@@ -48,6 +48,24 @@ def preferred_velocities(
 
 
 @njit(cache=True)
+def seek_row(
+    dx: float, dy: float, max_speed: float, remaining: float, slowdown: float
+) -> tuple[float, float]:
+    """Velocity along ``(dx, dy)`` at ``max_speed``, slowing once ``remaining`` < ``slowdown``.
+
+    The row law every goal seeker shares: straight (``remaining`` the distance) or along a route
+    (``remaining`` the route length); ``(0, 0)`` at the target.
+    """
+    dist = math.hypot(dx, dy)
+    if dist <= 0.0:
+        return 0.0, 0.0
+    speed = max_speed
+    if remaining < slowdown:
+        speed = max_speed * remaining / max(slowdown, 1e-300)
+    return dx * (speed / dist), dy * (speed / dist)
+
+
+@njit(cache=True)
 def _preferred(
     positions: np.ndarray, goals: np.ndarray, max_speeds: np.ndarray, slowdown_dist_m: float
 ) -> np.ndarray:
@@ -55,12 +73,7 @@ def _preferred(
     out = np.zeros((positions.shape[0], 2))
     for i in range(positions.shape[0]):
         dx, dy = goals[i, 0] - positions[i, 0], goals[i, 1] - positions[i, 1]
-        dist = math.hypot(dx, dy)
-        if dist > 0.0:
-            speed = max_speeds[i]
-            if dist < slowdown_dist_m:
-                speed = max_speeds[i] * dist / max(slowdown_dist_m, 1e-300)
-            out[i, 0], out[i, 1] = dx * (speed / dist), dy * (speed / dist)
+        out[i, 0], out[i, 1] = seek_row(dx, dy, max_speeds[i], math.hypot(dx, dy), slowdown_dist_m)
     return out
 
 
@@ -117,12 +130,7 @@ def _toward(
     out = np.zeros((positions.shape[0], 2))
     for i in range(positions.shape[0]):
         dx, dy = targets[i, 0] - positions[i, 0], targets[i, 1] - positions[i, 1]
-        dist = math.hypot(dx, dy)
-        if dist > 0.0:
-            speed = max_speeds[i]
-            if lengths[i] < slowdown_dist_m:
-                speed = max_speeds[i] * lengths[i] / max(slowdown_dist_m, 1e-300)
-            out[i, 0], out[i, 1] = dx * (speed / dist), dy * (speed / dist)
+        out[i, 0], out[i, 1] = seek_row(dx, dy, max_speeds[i], lengths[i], slowdown_dist_m)
     return out
 
 

@@ -10,12 +10,12 @@ import numpy as np
 from corca_env.data_types import ObservationBatch, RobotObservation
 from corca_env.policies.drive import (
     tracking_error_bound,
-    velocities_to_actions,
 )
 from corca_env.policies.goal_seek import preferred_velocities, routed_velocities
 from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.params import OrcaParams
-from corca_env.policies.orca.velocity import check_responsibility, compute_new_velocities
+from corca_env.policies.orca.team import TeamRows, TeamSettings, team_velocities_and_actions
+from corca_env.policies.orca.velocity import check_responsibility
 
 
 def planning_radius(
@@ -71,8 +71,8 @@ class OrcaController:
     Each step, per robot and from its own row of the :class:`ObservationBatch` only: the
     preferred velocity from goal seeking (plus the optional perturbation, from that robot's own
     seeded generator), then ORCA's new velocity from the robot's own state, its perceived
-    neighbours and the known walls
-    (:func:`~corca_env.policies.orca.velocity.compute_new_velocities`), then the drive action.
+    neighbours and the known walls, then the drive action — all rows in one compiled call
+    (:func:`~corca_env.policies.orca.team.team_velocities_and_actions`).
     The ORCA radius is the robot's radius (or ``params.radius``) plus ``params.safety_margin_m``,
     plus the tracking-error margin on ``diff``. The wall obstacle set is rebuilt only when the
     known walls change.
@@ -85,6 +85,8 @@ class OrcaController:
         self.params = params
         self._walls = WallCache()
         self._rngs: list[np.random.Generator] = []
+        self._settings_key: tuple[str, float, bool] | None = None
+        self._settings_value: TeamSettings | None = None
         self.reset([0])  # deterministic until reset(seeds) reseeds it
 
     def reset(self, seeds: Sequence[int | None]) -> None:
@@ -146,40 +148,75 @@ class OrcaController:
             shares: ``(n, K)`` share of the avoidance per perceived neighbour (``None``: 0.5).
             rows: As in :meth:`preferred_velocities`.
         """
-        p = self.params
-        max_speeds, radii = self._speeds_and_radii(batch)
-        pref = self._preferred(batch, rows, max_speeds, radii) if prefs is None else prefs
-        states = np.column_stack(
-            (batch.positions_world, batch.velocities_world, pref, radii, max_speeds)
-        )
-        neighbors = batch.neighbors.copy()
-        neighbors[:, :, :2] += batch.positions_world[:, None, :]
-        obstacles = self._walls.get(batch.walls)
-        return compute_new_velocities(
-            states,
-            neighbors,
-            batch.neighbor_counts,
-            np.full(neighbors.shape[:2], 0.5) if shares is None else shares,
-            obstacles.vertices,
-            obstacles.links,
-            p.neighbor_dist,
-            p.max_neighbors,
-            p.time_horizon,
-            p.time_horizon_obst,
-            batch.dt_s,
-        )
+        return self._solve(batch, prefs, shares, rows)[0]
 
     def act(self, batch: ObservationBatch, rows: np.ndarray | None = None) -> np.ndarray:
         """Normalized actions ``(n, 2)``: :meth:`velocities`, tracked on the drive."""
-        return velocities_to_actions(
-            self.velocities(batch, rows=rows),
-            batch.headings_rad,
-            batch.max_speeds_mps,
-            batch.max_turn_rates_radps,
-            batch.max_turn_accels_radps2,
-            batch.dt_s,
-            batch.drive,
+        return self._solve(batch, None, None, rows)[1]
+
+    def _solve(
+        self,
+        batch: ObservationBatch,
+        prefs: np.ndarray | None,
+        shares: np.ndarray | None,
+        rows: np.ndarray | None,
+    ) -> np.ndarray:
+        """``(2, n, 2)``: the new velocities and their drive actions, in one compiled call."""
+        p = self.params
+        if prefs is None and p.perturbation_mps > 0.0:
+            prefs = self.preferred_velocities(batch, rows)
+        walls = batch.walls
+        near = batch.walls_near
+        if near is None:
+            near = np.ones((len(batch.agents), len(walls)), dtype=bool)
+        obstacles = self._walls.get(walls)
+        count = batch.neighbors.shape[1]
+        out = np.empty((2, len(batch.agents), 2))
+        team_velocities_and_actions(
+            TeamRows(
+                batch.positions_world, batch.velocities_world, batch.headings_rad,
+                batch.goals_world, batch.radii_m, batch.max_speeds_mps,
+                batch.max_turn_rates_radps, batch.max_turn_accels_radps2, batch.neighbors,
+                batch.neighbor_counts, walls.reshape(-1, 4), near,
+            ),
+            _NO_PREFS if prefs is None else np.asarray(prefs, dtype=np.float64),
+            np.empty((0, count)) if shares is None else np.asarray(shares, dtype=np.float64),
+            obstacles.vertices,
+            obstacles.links,
+            self._settings(batch),
+            out,
+        )  # fmt: skip
+        return out
+
+    def _settings(self, batch: ObservationBatch) -> TeamSettings:
+        """The kernel's settings for this batch's drive and step (kept while they stay)."""
+        key = (batch.drive, batch.dt_s, len(batch.walls) > 0)
+        if self._settings_value is None or key != self._settings_key:
+            self._settings_key, self._settings_value = key, self._make_settings(batch)
+        return self._settings_value
+
+    def _make_settings(self, batch: ObservationBatch) -> TeamSettings:
+        p = self.params
+        extra = p.diff_extra_radius_m
+        return TeamSettings(
+            -1.0 if p.max_speed is None else float(p.max_speed),
+            -1.0 if p.radius is None else float(p.radius),
+            float(p.safety_margin_m),
+            -1.0 if extra is None else float(extra),
+            float(p.slowdown_dist_m),
+            bool(p.route_around_walls and len(batch.walls) > 0),
+            float(p.route_engage_m),
+            float(p.neighbor_dist),
+            int(p.max_neighbors),
+            float(p.time_horizon),
+            float(p.time_horizon_obst),
+            float(batch.dt_s),
+            batch.drive == "omni",
         )
+
+
+_NO_PREFS = np.empty((0, 2))
+"""Seek the goals (no preferred velocities given)."""
 
 
 class OrcaPolicy:

@@ -1,0 +1,149 @@
+"""ORCA for ``n`` independent robots in one compiled call: goal seeking, ORCA, drive tracking.
+
+Per row and from that row's inputs only: the planning speed and radius, the preferred velocity
+(straight or routed around the known wall ends), the perceived neighbours made absolute, RVO2's
+new velocity and the drive action. The same row functions as the step-by-step path
+(:func:`~corca_env.policies.goal_seek.seek_row`,
+:func:`~corca_env.policies.routing.route_target`,
+:func:`~corca_env.policies.orca.velocity.compute_new_velocity`,
+:func:`~corca_env.policies.drive.track_row`), in the same order, so the results are the same to
+the bit; one call instead of five keeps the policy's cost near its kernel's.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from corca_env.policies.drive import HEADING_STEPS, TURN_IN_PLACE_RAD, track_row
+from corca_env.policies.goal_seek import seek_row
+from corca_env.policies.orca.velocity import compute_new_velocity
+from corca_env.policies.routing import route_target
+
+
+class TeamRows(NamedTuple):
+    """The robots' own observations, one row each (all arrays float64 unless noted).
+
+    Attributes:
+        positions: ``(n, 2)`` world frame.
+        velocities: ``(n, 2)`` world frame.
+        headings: ``(n,)`` radians.
+        goals: ``(n, 2)``.
+        radii: ``(n,)`` robot radii.
+        max_speeds: ``(n,)`` speed limits (the drive's).
+        max_turn_rates: ``(n,)``.
+        max_turn_accels: ``(n,)``.
+        neighbors: ``(n, K, 5)`` perceived neighbours, rows ``(dx, dy, vx, vy, radius)`` with the
+            offset relative to the robot.
+        counts: ``(n,)`` int64, valid neighbour rows.
+        walls: ``(W, 4)`` the known wall map.
+        walls_near: ``(n, W)`` bool, the walls each robot knows of.
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    headings: np.ndarray
+    goals: np.ndarray
+    radii: np.ndarray
+    max_speeds: np.ndarray
+    max_turn_rates: np.ndarray
+    max_turn_accels: np.ndarray
+    neighbors: np.ndarray
+    counts: np.ndarray
+    walls: np.ndarray
+    walls_near: np.ndarray
+
+
+class TeamSettings(NamedTuple):
+    """ORCA's settings as the kernel reads them (a negative value: "take the robot's own").
+
+    Attributes:
+        plan_speed: Speed ORCA plans with (< 0: each robot's limit).
+        plan_radius: Disc radius before the margins (< 0: each robot's radius).
+        safety_margin: Added to every radius.
+        diff_extra: Tracking margin on ``diff`` (< 0: one control step at the planning speed).
+        slowdown: Preferred speed falls linearly inside this remaining distance.
+        route: Steer along routes around the known wall ends.
+        engage: Routing starts within the ORCA radius plus this of a wall.
+        neighbor_dist: RVO2's neighbour distance.
+        max_neighbors: RVO2's neighbour count.
+        time_horizon: Robot-robot horizon, seconds.
+        time_horizon_obst: Wall horizon, seconds.
+        dt: Control step, seconds.
+        omni: Omnidirectional drive (else differential).
+    """
+
+    plan_speed: float
+    plan_radius: float
+    safety_margin: float
+    diff_extra: float
+    slowdown: float
+    route: bool
+    engage: float
+    neighbor_dist: float
+    max_neighbors: int
+    time_horizon: float
+    time_horizon_obst: float
+    dt: float
+    omni: bool
+
+
+@njit(cache=True)
+def team_velocities_and_actions(
+    rows: TeamRows,
+    prefs: np.ndarray,
+    shares: np.ndarray,
+    vertices: np.ndarray,
+    links: np.ndarray,
+    settings: TeamSettings,
+    out: np.ndarray,
+) -> None:
+    """Fill ``out[0]`` with ORCA's new velocities and ``out[1]`` with the drive actions.
+
+    Args:
+        rows: The robots' own observations.
+        prefs: ``(n, 2)`` preferred velocities, or ``(0, 2)`` to seek the goals.
+        shares: ``(n, K)`` avoidance share per neighbour row, or ``(0, K)`` for RVO2's 0.5.
+        vertices: The known walls' obstacle vertices.
+        links: Their links.
+        settings: ORCA's settings.
+        out: ``(2, n, 2)``, written.
+    """
+    s = settings
+    pref = np.empty(2)
+    for i in range(rows.positions.shape[0]):
+        px, py = rows.positions[i, 0], rows.positions[i, 1]
+        speed = s.plan_speed if s.plan_speed >= 0.0 else rows.max_speeds[i]
+        radius = (s.plan_radius if s.plan_radius >= 0.0 else rows.radii[i]) + s.safety_margin
+        if not s.omni:
+            radius = radius + (speed * s.dt if s.diff_extra < 0.0 else s.diff_extra)
+        if prefs.shape[0] > 0:
+            pref[0], pref[1] = prefs[i, 0], prefs[i, 1]
+        elif s.route:
+            tx, ty, length = route_target(
+                rows.positions[i], rows.goals[i], rows.walls, rows.walls_near[i], radius,
+                rows.radii[i], s.engage,
+            )  # fmt: skip
+            pref[0], pref[1] = seek_row(tx - px, ty - py, speed, length, s.slowdown)
+        else:
+            dx, dy = rows.goals[i, 0] - px, rows.goals[i, 1] - py
+            pref[0], pref[1] = seek_row(dx, dy, speed, math.hypot(dx, dy), s.slowdown)
+        count = rows.counts[i]
+        neighbors = rows.neighbors[i, :count].copy()
+        for k in range(count):
+            neighbors[k, 0] += px
+            neighbors[k, 1] += py
+        share = shares[i, :count] if shares.shape[0] > 0 else np.full(count, 0.5)
+        vx, vy = compute_new_velocity(
+            rows.positions[i], rows.velocities[i], pref, radius, speed, neighbors, share,
+            vertices, links, s.neighbor_dist, s.max_neighbors, s.time_horizon,
+            s.time_horizon_obst, s.dt,
+        )  # fmt: skip
+        out[0, i, 0], out[0, i, 1] = vx, vy
+        out[1, i, 0], out[1, i, 1] = track_row(
+            vx, vy, rows.headings[i], rows.max_speeds[i], rows.max_turn_rates[i],
+            rows.max_turn_accels[i], s.dt, s.omni, TURN_IN_PLACE_RAD, HEADING_STEPS,
+        )  # fmt: skip
