@@ -18,14 +18,20 @@ def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarr
     )
 
 
-@numba.njit(cache=True)
 def walls_within(poses: np.ndarray, walls: np.ndarray, range_m: float) -> np.ndarray:
     """``(P, W)`` bool: which wall segments ``(W, 2, 2)`` lie within ``range_m`` of each point.
 
     ``poses`` rows start with ``(x, y)`` (poses or positions alike): the distances of
     :func:`point_segment_distance`, compared in the same compiled call.
     """
-    return _point_segment_distance(poses, walls) <= range_m
+    out = np.empty((len(poses), len(walls)), dtype=bool)
+    _walls_within(poses, walls, range_m, out)
+    return out
+
+
+@numba.njit(cache=True)
+def _walls_within(poses: np.ndarray, walls: np.ndarray, range_m: float, out: np.ndarray) -> None:
+    out[:] = _point_segment_distance(poses, walls) <= range_m
 
 
 @numba.njit(cache=True)
@@ -72,7 +78,8 @@ def cast_ring(
     corners: np.ndarray,
     reach: float,
     max_range: float,
-) -> np.ndarray:
+    out: np.ndarray,
+) -> None:
     """Ranges of every ray of every robot's sensor ring to walls and other robots' footprints.
 
     Robot ``i``'s rays test only the robots ``candidates[offsets[i]:offsets[i + 1]]`` (those
@@ -90,9 +97,8 @@ def cast_ring(
         corners: ``(4, 2)`` footprint corners in the body frame, in order around the box.
         reach: Radius of the disc about the centre of rotation that covers the footprint.
         max_range: Rays that hit nothing within it read exactly this value.
-
-    Returns:
-        ``(N, R)`` distances from each ray's origin.
+        out: ``(N, R)``, written: the distances from each ray's origin (passed in: an array
+            a kernel returns costs more to hand back than the cast of a quiet step).
     """
     n, rays = poses.shape[0], mounts.shape[0]
     boxes = np.empty((n, 4, 4))
@@ -104,7 +110,6 @@ def cast_ring(
             boxes[j, k, 1] = poses[j, 1] + s * corners[k, 0] + c * corners[k, 1]
             boxes[j, k, 2] = poses[j, 0] + c * corners[m, 0] - s * corners[m, 1]
             boxes[j, k, 3] = poses[j, 1] + s * corners[m, 0] + c * corners[m, 1]
-    out = np.empty((n, rays))
     for i in range(n):
         c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
         for r in range(rays):
@@ -125,7 +130,6 @@ def cast_ring(
                 for e in range(4):
                     best = ray_segment_hit(ox, oy, dx, dy, boxes[j, e], best)
             out[i, r] = best
-    return out
 
 
 @numba.njit(cache=True)

@@ -89,6 +89,28 @@ class BodyIO:
             return
         pymunk.batch.set_space_bodies(self._space, VELOCITY_FIELDS, self._velocity_buffer)
 
+    def step(self, dt: float) -> None:
+        """Advance the space by ``dt``: ``Space.step`` without its per-call Python bookkeeping.
+
+        The bookkeeping (checking newly added bodies, adding and removing what callbacks queued,
+        post-step callbacks) has nothing to do in a world whose callbacks only record contacts;
+        the public step runs whenever it would have (bodies to check), and queued work raises.
+
+        Raises:
+            RuntimeError: If a collision callback queued an addition, removal or post-step call.
+        """
+        space = self._space
+        if self._direct is None or space.threaded or space._bodies_to_check:
+            space.step(dt)
+            return
+        space._locked = True
+        try:
+            self._direct.step(dt)
+        finally:
+            space._locked = False
+        if space._add_later or space._remove_later or space._post_step_callbacks:
+            raise RuntimeError("BodyIO.step: a callback queued space changes; use Space.step")
+
 
 class _DirectCalls:
     """pymunk's batch C iterators called with structs built once (pymunk 7 internals)."""
@@ -98,6 +120,7 @@ class _DirectCalls:
     ) -> None:
         self._floats = floats
         self._each = lib.cpSpaceEachBody
+        self._cp_step = lib.cpSpaceStep
         self._space = space._space
         self._get = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
         self._set = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
@@ -127,6 +150,9 @@ class _DirectCalls:
         self._each(self._space, self._get, self._get_data)
         if self._state_array.num != self._floats:
             raise RuntimeError(_CHANGED)
+
+    def step(self, dt: float) -> None:
+        self._cp_step(self._space, dt)
 
     def write(self) -> None:
         self._velocity_array.num = 0  # the setter consumes the array from its first element

@@ -149,7 +149,11 @@ class World:
     @property
     def poses(self) -> np.ndarray:
         """Robot poses ``(N, 3)`` rows ``(x, y, heading)`` (a fresh copy)."""
-        return self._states[:, [1, 2, 0]]
+        states = self._states
+        poses = np.empty((self.num_robots, 3))
+        poses[:, :2] = states[:, 1:3]
+        poses[:, 2] = states[:, 0]
+        return poses
 
     @property
     def velocities(self) -> np.ndarray:
@@ -174,7 +178,7 @@ class World:
         for _ in range(self.sim.substeps):
             track_setpoints(self._states, setpoints, omni, self._accel_limits, dt, io.velocities)
             io.write()
-            self._space.step(dt)
+            io.step(dt)
             self._substeps_done += 1
             io.read()
         return self.events

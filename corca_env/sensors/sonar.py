@@ -124,7 +124,8 @@ class SonarRing:
                 footprint (lets rays skip robots cheaply).
             rng: Source of noise and dropout draws (only drawn from when they are enabled).
         """
-        ranges = cast_ring(
+        ranges = np.empty((len(poses), len(self._ray_angles)))
+        cast_ring(
             poses,
             offsets,
             candidates,
@@ -134,6 +135,7 @@ class SonarRing:
             corners_body,
             footprint_radius_m,
             self.config.range_max_m,
+            ranges,
         )
         if self._rays_per_transducer > 1:
             ranges = ranges.reshape(len(poses), NUM_TRANSDUCERS, self._rays_per_transducer).min(2)
@@ -147,4 +149,5 @@ class SonarRing:
             ranges = np.where(
                 rng.random(ranges.shape) < config.dropout_prob, config.range_max_m, ranges
             )
-        return np.clip(ranges, config.range_min_m, config.range_max_m)
+        np.maximum(ranges, config.range_min_m, out=ranges)  # np.clip's arithmetic, in place
+        return np.minimum(ranges, config.range_max_m, out=ranges)

@@ -126,6 +126,7 @@ class Episode:
             config.duration_s or self.spec.duration_s, config.sim.dt_s
         )
         self.active = np.ones(n, dtype=bool)
+        self._held: np.ndarray | None = None
         self.live = np.ones(n, dtype=bool)
         self.live_changed = False
         self.step_count = 0
@@ -176,7 +177,8 @@ class Episode:
         acted = self.live.copy()
         self.live_changed = False
         schedule = self.schedule
-        commands[schedule.parked | ~self.active] = 0.0
+        if self._held is not None:
+            commands[self._held] = 0.0
         events = self.world.step(commands)
         self._snapshot()
         contacts = np.zeros(self.num_robots, dtype=np.int64)
@@ -194,6 +196,7 @@ class Episode:
         if np.count_nonzero(arrived):
             schedule.arrive(arrived)
             distances = self._goal_distances()
+            self._hold()
         self._distances = distances
         at_goal = schedule.parked.copy()
         touching = self.world.touching()
@@ -233,6 +236,7 @@ class Episode:
                 for robot in np.flatnonzero(gone):
                     self.active[robot] = False
                     self.world.disable(int(robot))
+                self._hold()
         assert self._frames is not None
         return StepArrays(
             acted=acted,
@@ -249,6 +253,11 @@ class Episode:
             goals_reached=schedule.goals_reached.copy(),
             record=record,
         )
+
+    def _hold(self) -> None:
+        """Note the robots whose commands are zeroed (parked or out of play; ``None``: none)."""
+        held = self.schedule.parked | ~self.active
+        self._held = held if held.any() else None
 
     @property
     def time_s(self) -> float:

@@ -13,7 +13,6 @@ import numba
 import numpy as np
 
 
-@numba.njit(cache=True)
 def goal_progress(
     poses: np.ndarray,
     goals: np.ndarray,
@@ -33,19 +32,36 @@ def goal_progress(
         tolerance_m: Arrival radius.
 
     Returns:
-        ``(distances_m, progress_m, arrived)``, each ``(N,)``.
+        ``(distances_m, progress_m, arrived)``, each ``(N,)`` (fresh arrays).
     """
-    n = poses.shape[0]
-    distances = np.empty(n)
-    progress = np.empty(n)
-    arrived = np.empty(n, dtype=np.bool_)
-    for i in range(n):
+    n = len(poses)
+    lengths = np.empty((2, n))  # allocated here: arrays a kernel returns cost more to hand back
+    arrived = np.empty(n, dtype=bool)
+    _goal_progress(poses, goals, previous_m, (parked, active), tolerance_m, lengths, arrived)
+    return lengths[0], lengths[1], arrived
+
+
+@numba.njit(cache=True)
+def _goal_progress(
+    poses: np.ndarray,
+    goals: np.ndarray,
+    previous_m: np.ndarray,
+    masks: tuple[np.ndarray, np.ndarray],
+    tolerance_m: float,
+    lengths: np.ndarray,
+    arrived: np.ndarray,
+) -> None:
+    """Compiled body of :func:`goal_progress`, filling ``lengths`` and ``arrived``.
+
+    ``masks`` are ``(parked, active)``; the rows of ``lengths`` the distances and the progress.
+    """
+    parked, active = masks
+    for i in range(poses.shape[0]):
         d = math.hypot(goals[i, 0] - poses[i, 0], goals[i, 1] - poses[i, 1])
         moving = active[i] and not parked[i]
-        distances[i] = d
-        progress[i] = previous_m[i] - d if moving else 0.0
+        lengths[0, i] = d
+        lengths[1, i] = previous_m[i] - d if moving else 0.0
         arrived[i] = moving and d <= tolerance_m
-    return distances, progress, arrived
 
 
 ONCOMING_COS = -0.5
@@ -126,7 +142,6 @@ FINISH_CODES = {"park": 0, "remove": 1, "roam": 2}
 """``finish_mode`` as the integer that :func:`step_outcome` takes."""
 
 
-@numba.njit(cache=True)
 def step_outcome(
     unweighted: np.ndarray,
     weights: np.ndarray,
@@ -158,12 +173,37 @@ def step_outcome(
     Returns:
         ``(terms, rewards, terminated, truncated, halted, in_deadlock, collided)``: weighted
         terms ``(N, K)``, their sums (in term order, so a zero term changes no bit of the
-        total), and ``(N,)`` flags.
+        total), and ``(N,)`` flags (fresh arrays).
     """
     k_terms, n = unweighted.shape
     terms = np.zeros((n, k_terms))
     rewards = np.zeros(n)
-    flags = np.zeros((5, n), dtype=np.bool_)
+    flags = np.zeros((5, n), dtype=bool)
+    _step_outcome(
+        unweighted, weights, (arrived, halted, in_deadlock, acted, parked), contacts,
+        finish_code, out_of_time, (terms, rewards, flags),
+    )  # fmt: skip
+    return terms, rewards, flags[0], flags[1], flags[2], flags[3], flags[4]
+
+
+@numba.njit(cache=True)
+def _step_outcome(
+    unweighted: np.ndarray,
+    weights: np.ndarray,
+    masks: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    contacts: np.ndarray,
+    finish_code: int,
+    out_of_time: bool,
+    out: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> None:
+    """Compiled body of :func:`step_outcome`, filling the zeroed ``out``.
+
+    ``masks`` are ``(arrived, halted, in_deadlock, acted, parked)``, ``out`` is ``(terms,
+    rewards, flags (5, N))``.
+    """
+    arrived, halted, in_deadlock, acted, parked = masks
+    terms, rewards, flags = out
+    k_terms, n = unweighted.shape
     all_parked = True
     for i in range(n):
         all_parked = all_parked and parked[i]
@@ -181,4 +221,3 @@ def step_outcome(
         flags[2, i] = halted[i]
         flags[3, i] = in_deadlock[i]
         flags[4, i] = contacts[i] > 0
-    return terms, rewards, flags[0], flags[1], flags[2], flags[3], flags[4]
