@@ -167,27 +167,33 @@ class CorcaParallelEnv(ParallelEnv):
         """Apply every live agent's action for one control step (see the class docstring)."""
         if not self.agents:
             raise RuntimeError("step() called with no live agents: call reset() first")
-        live = [(agent, self._agent_index[agent]) for agent in self.agents]
-        commands = np.zeros((self.num_robots, 2))
-        commands[self.core.live] = validate_action_dict(actions, self.agents)  # robot order
+        agents = self.agents
+        values = validate_action_dict(actions, agents)  # robot order
+        if len(agents) == self.num_robots:  # everyone acts: the validated array as it is
+            commands = values
+        else:
+            commands = np.zeros((self.num_robots, 2))
+            commands[self.core.live] = values
         step = self._advance(commands)
         infos_list = step_infos(step)
-        rewards, terminated, truncated = (
-            step.rewards.tolist(), step.terminated.tolist(), step.truncated.tolist()
-        )  # fmt: skip
-        observations = {agent: step.observations[i] for agent, i in live}
-        infos = {agent: infos_list[i] for agent, i in live}
+        if len(agents) == self.num_robots:  # row i is agents[i]: zip, no index lookups
+            observations = dict(zip(agents, step.observations, strict=True))
+            rewards = dict(zip(agents, step.rewards.tolist(), strict=True))
+            terminated = dict(zip(agents, step.terminated.tolist(), strict=True))
+            truncated = dict(zip(agents, step.truncated.tolist(), strict=True))
+            infos = dict(zip(agents, infos_list, strict=True))
+        else:
+            rows = np.flatnonzero(step.acted).tolist()
+            observations = _pick(agents, rows, list(step.observations))
+            rewards = _pick(agents, rows, step.rewards.tolist())
+            terminated = _pick(agents, rows, step.terminated.tolist())
+            truncated = _pick(agents, rows, step.truncated.tolist())
+            infos = _pick(agents, rows, infos_list)
         if not self.agents:
             summary = self.episode_summary()
             for info in infos.values():
                 info["episode"] = summary
-        return (
-            observations,
-            {agent: rewards[i] for agent, i in live},
-            {agent: terminated[i] for agent, i in live},
-            {agent: truncated[i] for agent, i in live},
-            infos,
-        )
+        return observations, rewards, terminated, truncated, infos
 
     def step_array(self, actions: np.ndarray) -> StepArrays:
         """:meth:`step` for array consumers: the same dynamics, arrays instead of dicts.
@@ -263,3 +269,8 @@ class CorcaParallelEnv(ParallelEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def _pick(agents: list[str], rows: list[int], values: list[Any]) -> dict[str, Any]:
+    """``{agents[k]: values[rows[k]]}``: the acting agents' entries of a per-robot list."""
+    return {agent: values[i] for agent, i in zip(agents, rows, strict=True)}
