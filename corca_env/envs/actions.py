@@ -124,9 +124,8 @@ def validate_action_array(actions: Any, live_agents: Sequence[str]) -> np.ndarra
                     f"agent {list(live_agents)}, each {ALLOWED}"
                 )
             values = actions.astype(np.float64)
-            finite = np.isfinite(values).all(axis=1)
-            if not finite.all():
-                k = int(np.flatnonzero(~finite)[0])
+            if not np.isfinite(values).all():
+                k = int(np.flatnonzero(~np.isfinite(values).all(axis=1))[0])
                 raise ValueError(
                     f"action of {live_agents[k]}={values[k].tolist()} is not finite: "
                     f"expected {ALLOWED}"

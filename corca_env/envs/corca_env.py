@@ -206,7 +206,9 @@ class CorcaParallelEnv(ParallelEnv):
         """
         if not self.agents:
             raise RuntimeError("step_array() called with no live agents: call reset() first")
-        values = validate_action_array(actions, self.agents)
+        values = validate_action_array(actions, self.agents)  # a fresh array
+        if len(values) == self.num_robots:
+            return self._advance(values)
         commands = np.zeros((self.num_robots, 2))
         commands[self.core.live] = values  # agents are listed in robot order
         return self._advance(commands)

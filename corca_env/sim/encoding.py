@@ -16,6 +16,8 @@ its order.
 
 from __future__ import annotations
 
+import functools
+
 import numba
 import numpy as np
 
@@ -51,7 +53,14 @@ def _features(config: EnvConfig) -> list[tuple[str, float]]:
 
 def frame_size(config: EnvConfig) -> int:
     """Length of one observation frame."""
-    return len(_features(config))
+    return _frame_size(config.observation.neighbors)
+
+
+@functools.cache
+def _frame_size(neighbors: int) -> int:
+    """Length of one frame with ``neighbors`` slots (computed once: the encoder asks each step)."""
+    fixed = sum(len(features) for block, features in LAYOUT if block != "neighbor")
+    return fixed + neighbors * NEIGHBOR_SLOT_SIZE
 
 
 def feature_names(config: EnvConfig) -> list[str]:

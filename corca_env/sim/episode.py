@@ -87,6 +87,8 @@ class Episode:
         self._finish_code = FINISH_CODES[config.finish_mode]
         self._rewards = RewardTable(config.reward)
         self._master_rng: np.random.Generator | None = None
+        self._held: np.ndarray | None = None
+        self._in_play = np.zeros(self.num_robots, dtype=bool)
         self.live = np.zeros(self.num_robots, dtype=bool)
         self.live_changed = False
         self.step_count = 0
@@ -126,12 +128,12 @@ class Episode:
             config.duration_s or self.spec.duration_s, config.sim.dt_s
         )
         self.active = np.ones(n, dtype=bool)
-        self._held: np.ndarray | None = None
         self.live = np.ones(n, dtype=bool)
         self.live_changed = False
         self.step_count = 0
         self.last_record = None
         self._snapshot()
+        self._hold()
         self._distances = self._goal_distances()
         self.metrics = EpisodeMetrics(
             config.monitor,
@@ -218,10 +220,10 @@ class Episode:
         flags = self.metrics.update(record)
         out_of_time = self.step_count >= self._max_steps
         self._sense()
-        in_play = self.active & ~schedule.parked
         inputs = RewardInputs(
-            progress, arrived, contacts, flags.halted, touching, in_play, self.poses, self.sonar_m
-        )
+            progress, arrived, contacts, flags.halted, touching, self._in_play, self.poses,
+            self.sonar_m,
+        )  # fmt: skip
         terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
             self._rewards.unweighted(inputs), self._rewards.weights, arrived,
             contacts, flags.halted, flags.in_deadlock, acted, at_goal, self._finish_code,
@@ -255,9 +257,15 @@ class Episode:
         )
 
     def _hold(self) -> None:
-        """Note the robots whose commands are zeroed (parked or out of play; ``None``: none)."""
+        """Note the robots in play (active, not parked) and those whose commands are zeroed.
+
+        Both change only on arrivals and removals, so they are kept, not recomputed each step
+        (``_held`` is ``None`` while every robot is in play).
+        """
         held = self.schedule.parked | ~self.active
         self._held = held if held.any() else None
+        self._in_play = ~held
+        self._in_play.flags.writeable = False
 
     @property
     def time_s(self) -> float:
