@@ -6,7 +6,8 @@ README quick start on ``roaming`` (PettingZoo dicts, ORCA team), the array path
 (``observation_batch`` + ORCA team + ``step_array``), ``step_array`` alone with zero actions, and
 the training runner's copy (``CopyRunner.step``, SB3's side of the env, random actions on
 ``random_arena``; agent-steps/s = 8e6 / us).
-Prints microseconds per step (best of ``--repeats``) and new / old ratios.
+Prints microseconds per step (best of ``--repeats``) and new / old ratios; ``--clock cpu`` times
+the process's CPU time instead of the wall clock (steadier while other work shares the machine).
 
     python benchmarks/step_speed.py --against eb43b9f
 """
@@ -31,6 +32,7 @@ import corca_env
 from corca_env.policies.team import make_team
 
 steps = int(sys.argv[1])
+clock = time.process_time if sys.argv[2] == "cpu" else time.perf_counter
 env = corca_env.parallel_env("roaming", max_cycles=steps)
 team = make_team("orca")
 
@@ -69,9 +71,9 @@ out = {}
 for name, loop in (("quick start (dicts + ORCA)", dicts), ("arrays + ORCA", arrays),
                    ("step_array alone", bare), ("training copy (random actions)", training)):
     loop()  # warm-up: compiled kernels loaded
-    start = time.perf_counter()
+    start = clock()
     loop()
-    out[name] = (time.perf_counter() - start) / steps * 1e6
+    out[name] = (clock() - start) / steps * 1e6
 print(json.dumps(out))
 """
 
@@ -83,10 +85,10 @@ def export(revision: str, folder: Path) -> None:
         tar.extractall(folder / "tree", filter="data")
 
 
-def probe(tree: Path, steps: int) -> dict[str, float]:
+def probe(tree: Path, steps: int, clock: str) -> dict[str, float]:
     env = {**os.environ, "PYTHONPATH": str(tree)}
     result = subprocess.run(
-        [sys.executable, "-c", PROBE, str(steps)], env=env, cwd=tree, check=True,
+        [sys.executable, "-c", PROBE, str(steps), clock], env=env, cwd=tree, check=True,
         capture_output=True, text=True,
     )  # fmt: skip
     return dict(json.loads(result.stdout.strip().splitlines()[-1]))
@@ -97,6 +99,10 @@ def main() -> None:
     parser.add_argument("--against", default="HEAD~1", help="git revision to compare with")
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument(
+        "--clock", choices=("wall", "cpu"), default="wall",
+        help="cpu: the process's CPU time, steadier on a machine that other work shares",
+    )  # fmt: skip
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         export(args.against, Path(tmp))
@@ -105,9 +111,12 @@ def main() -> None:
         new: dict[str, float] = {}
         for _ in range(args.repeats):
             for tree, best in ((old_tree, old), (ROOT, new)):
-                for name, us in probe(tree, args.steps).items():
+                for name, us in probe(tree, args.steps, args.clock).items():
                     best[name] = min(us, best.get(name, float("inf")))
-    print(f"8-robot roaming, {args.steps} steps, best of {args.repeats}; old = {args.against}")
+    print(
+        f"8-robot roaming, {args.steps} steps, best of {args.repeats}, {args.clock} clock; "
+        f"old = {args.against}"
+    )
     print(f"{'loop':30s} {'old us':>9s} {'new us':>9s} {'new/old':>8s}")
     for name in new:
         print(f"{name:30s} {old[name]:9.1f} {new[name]:9.1f} {new[name] / old[name]:8.2f}")
