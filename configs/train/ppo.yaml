@@ -68,3 +68,20 @@ baseline_stage2:  # crossing-heavy, a third of the learning rate: win the crossi
            touching: -0.2}
   ppo: {n_epochs: 10, learning_rate: 1.0e-4}
   eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}
+
+# A fine-tuning stage under sonar-only perception (models/ppo_sonar): the shipped baseline's
+# weights, stage 2's copies and rewards, but every neighbour slot is the sonar tracker's estimate
+# (`perception.model: sonar`), so the policy learns to act on what its own sonar can tell it.
+sonar_stage3:
+  scenario: random_arena
+  init_from: models/ppo_baseline/model.zip
+  total_timesteps: 1500000
+  n_envs: 5
+  mix: [crossing, crossing, corridor_headon, corridor_headon]
+  checkpoint_every: 500000
+  env: {perception: {model: sonar}}
+  observation: {neighbors: 4, frame_stack: 1}
+  reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05, passing: 0.05,
+           touching: -0.2}
+  ppo: {n_epochs: 10, learning_rate: 1.0e-4}
+  eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}

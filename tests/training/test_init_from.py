@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import gymnasium
 import pytest
 import torch
 
@@ -69,3 +70,31 @@ def test_a_missing_source_is_named(tmp_path: Path) -> None:
     missing = str(tmp_path / "nope.zip")
     with pytest.raises(ConfigError, match=r"init_from.*nope\.zip.*an existing model\.zip"):
         load_train_config(PPO_YAML, "crossing", {"init_from": missing})
+
+
+def _model_with_wider_bounds(tmp_path: Path, with_layout: bool) -> Path:
+    """A saved model whose declared observation bounds differ from today's (same encoding)."""
+    config = load_train_config(PPO_YAML, "crossing", {**SMALL, "seed": 1})
+    env = CorcaVecEnv(config.env_specs())
+    try:
+        model = _model(config, env, tmp_path, None)
+        if with_layout:
+            setattr(model, LAYOUT_ATTRIBUTE, layout(config.env_config()))
+        space = model.observation_space
+        model.observation_space = gymnasium.spaces.Box(
+            space.low - 1.0, space.high, dtype=space.dtype
+        )
+        path = tmp_path / f"wider_{with_layout}.zip"
+        save_model(model, path)
+    finally:
+        env.close()
+    return path
+
+
+def test_declared_bounds_may_differ_only_where_the_saved_layout_matches(tmp_path: Path) -> None:
+    warm = _start(tmp_path, {"seed": 2, "init_from": str(_model_with_wider_bounds(tmp_path, True))})
+    cold = _start(tmp_path, {"seed": 1})
+    assert all(torch.equal(warm[k], cold[k]) for k in warm)
+    plain = _model_with_wider_bounds(tmp_path, with_layout=False)
+    with pytest.raises(ConfigError, match=r"observation_space of other bounds"):
+        _start(tmp_path, {"init_from": str(plain)})
