@@ -9,10 +9,12 @@ as a speed command is a bug in the caller, and numpy would accept it silently. E
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numba
 import numpy as np
 
 ALLOWED = "a pair (shape (2,)) of finite real numbers, e.g. [0.5, -0.2] (no strings, bytes, bools)"
@@ -27,6 +29,19 @@ def _is_real_scalar(value: object) -> bool:
     if isinstance(value, bool | np.bool_ | str | bytes):
         return False
     return isinstance(value, numbers.Real) and not isinstance(value, np.ndarray)
+
+
+@numba.njit(cache=True)
+def _all_finite(values: np.ndarray) -> bool:
+    """Whether every entry of a float array is finite.
+
+    One compiled call: ``np.isfinite(a).all()`` is two, and the method reduction alone costs
+    several times what the rest of a step's validation does.
+    """
+    for value in values.flat:  # noqa: SIM110 (a generator does not compile)
+        if not math.isfinite(value):
+            return False
+    return True
 
 
 def _short(value: object) -> str:
@@ -86,7 +101,7 @@ def validate_action_dict(actions: Any, live_agents: Sequence[str]) -> np.ndarray
             type(r) is np.ndarray and r.dtype.kind == "f" and r.shape == (2,) for r in rows
         ):
             fast = np.array(rows, dtype=np.float64)
-            if np.isfinite(fast).all():
+            if _all_finite(fast):
                 return fast
     if not isinstance(actions, Mapping):
         raise ValueError(
@@ -124,7 +139,7 @@ def validate_action_array(actions: Any, live_agents: Sequence[str]) -> np.ndarra
                     f"agent {list(live_agents)}, each {ALLOWED}"
                 )
             values = actions.astype(np.float64)
-            if not np.isfinite(values).all():
+            if not _all_finite(values):
                 k = int(np.flatnonzero(~np.isfinite(values).all(axis=1))[0])
                 raise ValueError(
                     f"action of {live_agents[k]}={values[k].tolist()} is not finite: "

@@ -71,22 +71,26 @@ def actions_to_setpoints(actions: np.ndarray, drive: str, limits: DriveLimits) -
     ``(vx, vy)`` = ``a * max_speed`` with the norm capped at ``max_speed``. Actions are clipped to
     the box first.
     """
-    return np.asarray(
-        _setpoints(
-            np.ascontiguousarray(actions, dtype=np.float64),
-            drive == "diff",
-            limits.max_speed_mps,
-            limits.max_turn_rate_radps,
-        )
+    out = np.empty((len(actions), 2))
+    _setpoints(
+        np.ascontiguousarray(actions, dtype=np.float64),
+        drive == "diff",
+        limits.max_speed_mps,
+        limits.max_turn_rate_radps,
+        out,
     )
+    return out
 
 
 @numba.njit(cache=True)
 def _setpoints(
-    actions: np.ndarray, diff: bool, max_speeds: np.ndarray, max_turn_rates: np.ndarray
-) -> np.ndarray:
-    """Compiled body of :func:`actions_to_setpoints`."""
-    out = np.empty((actions.shape[0], 2))
+    actions: np.ndarray,
+    diff: bool,
+    max_speeds: np.ndarray,
+    max_turn_rates: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Compiled body of :func:`actions_to_setpoints`, into ``out``."""
     for i in range(actions.shape[0]):
         a0 = min(max(actions[i, 0], -1.0), 1.0)
         a1 = min(max(actions[i, 1], -1.0), 1.0)
@@ -95,7 +99,6 @@ def _setpoints(
         else:
             norm = max(math.sqrt(a0 * a0 + a1 * a1), 1.0)
             out[i, 0], out[i, 1] = a0 / norm * max_speeds[i], a1 / norm * max_speeds[i]
-    return out
 
 
 @numba.njit(cache=True)

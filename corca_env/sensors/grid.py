@@ -1,7 +1,10 @@
-"""Uniform-grid neighbour search: for every robot, the others within a cut-off distance.
+"""Neighbour search: for every robot, the others within a cut-off distance.
 
-Sonar and perception both start from these candidate lists, so their cost per robot stays
-nearly flat as the crowd grows (each robot looks at the 3 x 3 cells around it, not at all N).
+Sonar and perception both start from these candidate lists. In crowds beyond
+:data:`SMALL_CROWD` a uniform grid keeps the cost per robot nearly flat as the crowd grows (each
+robot looks at the 3 x 3 cells around it, not at all N); in smaller ones every pair is tested
+straight into preallocated arrays, which costs less than building the grid. Both give the same
+lists, distances and order.
 """
 
 from __future__ import annotations
@@ -9,8 +12,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+SMALL_CROWD = 64
+"""Crowds up to this size test all pairs; larger ones use the grid."""
 
-@numba.njit(cache=True)
+
 def near_pairs(
     positions: np.ndarray, visible: np.ndarray, cutoff: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -25,6 +30,54 @@ def near_pairs(
         ``(offsets, indices, distances)``: robot ``i``'s neighbours are
         ``indices[offsets[i]:offsets[i + 1]]`` (ascending index) at ``distances[...]``.
     """
+    n = len(positions)
+    if n > SMALL_CROWD:
+        return _grid_pairs(positions, visible, cutoff)
+    offsets = np.empty(n + 1, dtype=np.int64)
+    indices = np.empty(n * n, dtype=np.int64)
+    distances = np.empty(n * n)
+    _all_pairs(positions, visible, cutoff, offsets, (indices, distances))
+    used = int(offsets[n])
+    return offsets, indices[:used], distances[:used]
+
+
+@numba.njit(cache=True)
+def _all_pairs(
+    positions: np.ndarray,
+    visible: np.ndarray,
+    cutoff: float,
+    offsets: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray],
+) -> None:
+    """:func:`near_pairs` by testing every pair, into ``offsets`` and ``out``.
+
+    ``out`` is ``(indices, distances)`` with room for ``N * N``; the distances and their order
+    are those of :func:`_grid_pairs`.
+    """
+    indices, distances = out
+    cutoff_sq = cutoff * cutoff
+    k = 0
+    offsets[0] = 0
+    for i in range(positions.shape[0]):
+        if visible[i]:
+            for j in range(positions.shape[0]):
+                if j == i or not visible[j]:
+                    continue
+                dx = positions[j, 0] - positions[i, 0]
+                dy = positions[j, 1] - positions[i, 1]
+                d_sq = dx * dx + dy * dy
+                if d_sq <= cutoff_sq:
+                    indices[k] = j
+                    distances[k] = np.sqrt(d_sq)
+                    k += 1
+        offsets[i + 1] = k
+
+
+@numba.njit(cache=True)
+def _grid_pairs(
+    positions: np.ndarray, visible: np.ndarray, cutoff: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`near_pairs` over a uniform grid of ``cutoff`` cells."""
     n = positions.shape[0]
     offsets = np.zeros(n + 1, dtype=np.int64)
     if n == 0:

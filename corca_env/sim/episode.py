@@ -240,20 +240,20 @@ class Episode:
                     self.world.disable(int(robot))
                 self._hold()
         assert self._frames is not None
-        return StepArrays(
-            acted=acted,
-            observations=self._frames.copy(),
-            rewards=rewards,
-            reward_terms=terms,
-            terminated=terminated,
-            truncated=truncated,
-            halted=halted,
-            in_deadlock=in_deadlock,
-            in_group_stall=self.metrics.in_group_stall & acted,
-            collided=collided,
-            at_goal=at_goal,
-            goals_reached=schedule.goals_reached.copy(),
-            record=record,
+        return StepArrays(  # positional: a named tuple's keyword call costs a microsecond more
+            acted,
+            self._frames.copy(),
+            rewards,
+            terms,
+            terminated,
+            truncated,
+            halted,
+            in_deadlock,
+            self.metrics.in_group_stall & acted,
+            collided,
+            at_goal,
+            schedule.goals_reached.copy(),
+            record,
         )
 
     def _hold(self) -> None:

@@ -50,3 +50,18 @@ def test_grid_search_matches_brute_force_in_a_crowd() -> None:
         got = indices[offsets[i] : offsets[i + 1]]
         np.testing.assert_array_equal(got, expected)
         np.testing.assert_allclose(distances[offsets[i] : offsets[i + 1]], gaps[i, expected])
+
+
+def test_all_pairs_and_grid_search_give_the_same_lists() -> None:
+    from corca_env.sensors.grid import SMALL_CROWD, _grid_pairs
+
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        n = int(rng.integers(0, SMALL_CROWD + 1))
+        positions = rng.uniform(-10.0, 10.0, (n, 2)) * rng.choice([0.1, 1.0, 3.0])
+        visible = rng.random(n) < 0.8
+        cutoff = float(rng.uniform(0.1, 12.0))
+        small = near_pairs(positions, visible, cutoff)
+        for ours, grid in zip(small, _grid_pairs(positions, visible, cutoff), strict=True):
+            assert ours.dtype == grid.dtype
+            np.testing.assert_array_equal(ours, grid)
