@@ -7,6 +7,7 @@ computed. A new term is one entry here and one weight field of the config.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import NamedTuple
 
@@ -56,7 +57,15 @@ def _collision(x: RewardInputs, c: RewardConfig) -> np.ndarray:
 
 
 def _time(x: RewardInputs, c: RewardConfig) -> np.ndarray:
-    return np.ones(len(x.progress_m))
+    return _ones(len(x.progress_m))
+
+
+@functools.cache
+def _ones(n: int) -> np.ndarray:
+    """A read-only row of ``n`` ones, made once (``np.ones`` costs more than the whole term)."""
+    ones = np.ones(n)
+    ones.flags.writeable = False
+    return ones
 
 
 def _halt(x: RewardInputs, c: RewardConfig) -> np.ndarray:
