@@ -85,3 +85,17 @@ sonar_stage3:
            touching: -0.2}
   ppo: {n_epochs: 10, learning_rate: 1.0e-4}
   eval: {every_steps: 500000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}
+
+# The same curriculum's first stage with sonar ranges alone in the observation (no neighbour
+# slots, so no estimate of any other robot): what a policy can learn from its own 16 ranges, goal
+# and odometry, the alternative to sonar_stage3's estimated neighbours.
+sonar_only:
+  scenario: random_arena
+  total_timesteps: 3000000
+  n_envs: 3
+  mix: [crossing, corridor_headon]
+  checkpoint_every: 1000000
+  observation: {neighbors: 0, frame_stack: 1}
+  reward: {progress: 1.0, arrival: 10.0, collision: -20.0, time: -0.01, halt: -0.05, passing: 0.05}
+  ppo: {n_epochs: 10}
+  eval: {every_steps: 1000000, scenarios: [random_arena, crossing], episodes: 2, duration_s: 60.0}

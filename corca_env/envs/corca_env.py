@@ -107,6 +107,9 @@ class CorcaParallelEnv(ParallelEnv):
         self.possible_agents = [f"robot_{i}" for i in range(self.num_robots)]
         self.agents: list[str] = []
         self._agent_index = {agent: i for i, agent in enumerate(self.possible_agents)}
+        self._all_agents = tuple(self.possible_agents)
+        self._all_rows = np.arange(self.num_robots)
+        self._all_rows.flags.writeable = False
         self._observation_space = observation_space(self.config)
         self._action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.observation_spaces = dict.fromkeys(self.possible_agents, self._observation_space)
@@ -234,6 +237,8 @@ class CorcaParallelEnv(ParallelEnv):
 
     def observation_batch(self) -> ObservationBatch:
         """The live agents' structured observations stacked row by row (for batched policies)."""
+        if len(self.agents) == self.num_robots:  # everyone, in order
+            return self.core.observation_batch(self._all_rows, self._all_agents)
         rows = np.array([self._agent_index[a] for a in self.agents], dtype=np.int64)
         return self.core.observation_batch(rows, tuple(self.agents))
 

@@ -14,7 +14,12 @@ from corca_env.policies.drive import (
 from corca_env.policies.goal_seek import preferred_velocities, routed_velocities
 from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.params import OrcaParams
-from corca_env.policies.orca.team import TeamRows, TeamSettings, team_velocities_and_actions
+from corca_env.policies.orca.team import (
+    SettingsTuple,
+    TeamRows,
+    TeamSettings,
+    team_velocities_and_actions,
+)
 from corca_env.policies.orca.velocity import check_responsibility
 
 
@@ -86,7 +91,7 @@ class OrcaController:
         self._walls = WallCache()
         self._rngs: list[np.random.Generator] = []
         self._settings_key: tuple[str, float, bool] | None = None
-        self._settings_value: TeamSettings | None = None
+        self._settings_value: SettingsTuple | None = None
         self.reset([0])  # deterministic until reset(seeds) reseeds it
 
     def reset(self, seeds: Sequence[int | None]) -> None:
@@ -173,7 +178,7 @@ class OrcaController:
         count = batch.neighbors.shape[1]
         out = np.empty((2, len(batch.agents), 2))
         team_velocities_and_actions(
-            TeamRows(
+            self._rows(
                 batch.positions_world, batch.velocities_world, batch.headings_rad,
                 batch.goals_world, batch.radii_m, batch.max_speeds_mps,
                 batch.max_turn_rates_radps, batch.max_turn_accels_radps2, batch.neighbors,
@@ -188,11 +193,16 @@ class OrcaController:
         )  # fmt: skip
         return out
 
-    def _settings(self, batch: ObservationBatch) -> TeamSettings:
+    @staticmethod
+    def _rows(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The kernel's ``rows`` (:class:`TeamRows` order, as a plain tuple)."""
+        return tuple(TeamRows(*arrays))
+
+    def _settings(self, batch: ObservationBatch) -> SettingsTuple:
         """The kernel's settings for this batch's drive and step (kept while they stay)."""
         key = (batch.drive, batch.dt_s, len(batch.walls) > 0)
         if self._settings_value is None or key != self._settings_key:
-            self._settings_key, self._settings_value = key, self._make_settings(batch)
+            self._settings_key, self._settings_value = key, self._make_settings(batch).plain()
         return self._settings_value
 
     def _make_settings(self, batch: ObservationBatch) -> TeamSettings:

@@ -90,18 +90,36 @@ class TeamSettings(NamedTuple):
     dt: float
     omni: bool
 
+    def plain(self) -> SettingsTuple:
+        """The settings as the kernel takes them."""
+        return (
+            self.plan_speed, self.plan_radius, self.safety_margin, self.diff_extra,
+            self.slowdown, self.route, self.engage, self.neighbor_dist, self.max_neighbors,
+            self.time_horizon, self.time_horizon_obst, self.dt, self.omni,
+        )  # fmt: skip
+
+
+SettingsTuple = tuple[
+    float, float, float, float, float, bool, float, float, int, float, float, float, bool
+]
+"""A :class:`TeamSettings` as the plain tuple the kernel takes."""
+
 
 @njit(cache=True)
 def team_velocities_and_actions(
-    rows: TeamRows,
+    rows: tuple[np.ndarray, ...],
     prefs: np.ndarray,
     shares: np.ndarray,
     vertices: np.ndarray,
     links: np.ndarray,
-    settings: TeamSettings,
+    settings: SettingsTuple,
     out: np.ndarray,
 ) -> None:
     """Fill ``out[0]`` with ORCA's new velocities and ``out[1]`` with the drive actions.
+
+    ``rows`` and ``settings`` are plain tuples in :class:`TeamRows` and :class:`TeamSettings`
+    order (``tuple(TeamRows(...))``): numba reads a named tuple argument several times slower
+    than a plain one, a few microseconds a call.
 
     Args:
         rows: The robots' own observations.
@@ -112,38 +130,43 @@ def team_velocities_and_actions(
         settings: ORCA's settings.
         out: ``(2, n, 2)``, written.
     """
-    s = settings
+    (
+        positions, velocities, headings, goals, radii, max_speeds, max_turn_rates,
+        max_turn_accels, perceived, counts, walls, walls_near,
+    ) = rows  # fmt: skip
+    (
+        plan_speed, plan_radius, safety_margin, diff_extra, slowdown, route, engage,
+        neighbor_dist, max_neighbors, time_horizon, time_horizon_obst, dt, omni,
+    ) = settings  # fmt: skip
     pref = np.empty(2)
-    for i in range(rows.positions.shape[0]):
-        px, py = rows.positions[i, 0], rows.positions[i, 1]
-        speed = s.plan_speed if s.plan_speed >= 0.0 else rows.max_speeds[i]
-        radius = (s.plan_radius if s.plan_radius >= 0.0 else rows.radii[i]) + s.safety_margin
-        if not s.omni:
-            radius = radius + (speed * s.dt if s.diff_extra < 0.0 else s.diff_extra)
+    for i in range(positions.shape[0]):
+        px, py = positions[i, 0], positions[i, 1]
+        speed = plan_speed if plan_speed >= 0.0 else max_speeds[i]
+        radius = (plan_radius if plan_radius >= 0.0 else radii[i]) + safety_margin
+        if not omni:
+            radius = radius + (speed * dt if diff_extra < 0.0 else diff_extra)
         if prefs.shape[0] > 0:
             pref[0], pref[1] = prefs[i, 0], prefs[i, 1]
-        elif s.route:
+        elif route:
             tx, ty, length = route_target(
-                rows.positions[i], rows.goals[i], rows.walls, rows.walls_near[i], radius,
-                rows.radii[i], s.engage,
-            )  # fmt: skip
-            pref[0], pref[1] = seek_row(tx - px, ty - py, speed, length, s.slowdown)
+                positions[i], goals[i], walls, walls_near[i], radius, radii[i], engage
+            )
+            pref[0], pref[1] = seek_row(tx - px, ty - py, speed, length, slowdown)
         else:
-            dx, dy = rows.goals[i, 0] - px, rows.goals[i, 1] - py
-            pref[0], pref[1] = seek_row(dx, dy, speed, math.hypot(dx, dy), s.slowdown)
-        count = rows.counts[i]
-        neighbors = rows.neighbors[i, :count].copy()
+            dx, dy = goals[i, 0] - px, goals[i, 1] - py
+            pref[0], pref[1] = seek_row(dx, dy, speed, math.hypot(dx, dy), slowdown)
+        count = counts[i]
+        neighbors = perceived[i, :count].copy()
         for k in range(count):
             neighbors[k, 0] += px
             neighbors[k, 1] += py
         share = shares[i, :count] if shares.shape[0] > 0 else np.full(count, 0.5)
         vx, vy = compute_new_velocity(
-            rows.positions[i], rows.velocities[i], pref, radius, speed, neighbors, share,
-            vertices, links, s.neighbor_dist, s.max_neighbors, s.time_horizon,
-            s.time_horizon_obst, s.dt,
+            positions[i], velocities[i], pref, radius, speed, neighbors, share, vertices,
+            links, neighbor_dist, max_neighbors, time_horizon, time_horizon_obst, dt,
         )  # fmt: skip
         out[0, i, 0], out[0, i, 1] = vx, vy
         out[1, i, 0], out[1, i, 1] = track_row(
-            vx, vy, rows.headings[i], rows.max_speeds[i], rows.max_turn_rates[i],
-            rows.max_turn_accels[i], s.dt, s.omni, TURN_IN_PLACE_RAD, HEADING_STEPS,
+            vx, vy, headings[i], max_speeds[i], max_turn_rates[i], max_turn_accels[i], dt, omni,
+            TURN_IN_PLACE_RAD, HEADING_STEPS,
         )  # fmt: skip
