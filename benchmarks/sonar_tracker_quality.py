@@ -7,7 +7,8 @@ the episode's success and robot contacts are printed beside exact perception's.
 
 Usage: ``python benchmarks/sonar_tracker_quality.py [--seeds 3] [--duration 60]
 [--scenarios crossing,doorway] [--variants single_ray,cone,cone_noisy] [--policies orca,corca]
-[--closed-loop]``.
+[--closed-loop] [--tracker name=value,...]`` (``--tracker`` overrides
+``perception.tracker`` fields, for trying parameters without editing the defaults).
 """
 
 from __future__ import annotations
@@ -41,9 +42,13 @@ def run_episode(
     duration_s: float,
     quality: EstimationQuality,
     closed_loop: bool,
+    overrides: dict[str, float | int],
 ) -> dict[str, Any]:
     """One episode; scores the tracker into ``quality``; returns the episode summary."""
-    env = corca_env.parallel_env(scenario, sonar=VARIANTS[variant], duration_s=duration_s)
+    env = corca_env.parallel_env(
+        scenario, sonar=VARIANTS[variant], duration_s=duration_s,
+        perception={"tracker": overrides},
+    )  # fmt: skip
     env.reset(seed=seed)
     quality.reset_walls(env.spec.walls)
     config = env.config
@@ -80,7 +85,12 @@ def main() -> None:
     parser.add_argument("--variants", default=",".join(VARIANTS))
     parser.add_argument("--policies", default="orca,corca")
     parser.add_argument("--closed-loop", action="store_true")
+    parser.add_argument("--tracker", default="")
     args = parser.parse_args()
+    overrides = {
+        name: float(value) if "." in value else int(value)
+        for name, value in (item.split("=") for item in args.tracker.split(",") if item)
+    }
     header = (
         f"{'scenario':<19} {'sonar':<11} {'recall':>6} {'rec_all':>7} {'pos_med':>7} "
         f"{'pos_p90':>7} "
@@ -101,7 +111,7 @@ def main() -> None:
                     for seed in range(args.seeds):
                         summary = run_episode(
                             scenario, variant, policy, seed, args.duration, quality,
-                            args.closed_loop,
+                            args.closed_loop, overrides,
                         )  # fmt: skip
                         success.append(summary.get("success_rate", float("nan")))
                         contacts += int(summary.get("robot_contacts", 0))
