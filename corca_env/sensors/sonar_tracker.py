@@ -128,11 +128,9 @@ class SonarTracker:
         slots = tracker.max_tracks
         self._x = np.zeros((num_robots, slots, 4))
         self._p = np.zeros((num_robots, slots, 4, 4))
-        self._status = np.zeros((num_robots, slots), dtype=np.int64)
-        self._history = np.zeros((num_robots, slots), dtype=np.int64)
-        self._since = np.zeros((num_robots, slots), dtype=np.int64)
-        self._negative = np.zeros((num_robots, slots), dtype=np.int64)
-        self._age = np.zeros((num_robots, slots), dtype=np.int64)
+        self._ints = np.zeros((num_robots, slots, kernels.NUM_INTS), dtype=np.int64)
+        self._status = self._ints[:, :, kernels.I_STATUS]  # views, for reading
+        self._since = self._ints[:, :, kernels.I_SINCE]
 
     def reset(self) -> None:
         """Forget every track (a new episode)."""
@@ -170,8 +168,7 @@ class SonarTracker:
         table, counts = kernels.tracker_step(
             ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._ray_mounts,
             self._ray_angles, self._axis_mounts, self._axis_angles, self._walls, self._params,
-            self._x, self._p, self._status, self._history, self._since, self._negative,
-            self._age,
+            self._x, self._p, self._ints,
         )  # fmt: skip
         width = max(int(counts.max()), 1) if n else 1
         return table[:, :width].copy(), counts

@@ -60,6 +60,15 @@ NUM_PARAMS = 40
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
+# columns of the packed integer track state (N, T, NUM_INTS)
+I_STATUS = 0  # FREE, TENTATIVE or CONFIRMED
+I_HISTORY = 1  # paired-step bit mask, newest in bit 0
+I_SINCE = 2  # steps since last paired
+I_NEGATIVE = 3  # consecutive contradicted unpaired steps
+I_AGE = 4  # steps since birth
+I_BEAMS = 5  # bit mask of the beams paired with the track on the last step
+NUM_INTS = 6
+
 
 @numba.njit(cache=True)
 def _predict(x: np.ndarray, p: np.ndarray, dt: float, accel_var: float, decay: float) -> None:
@@ -287,11 +296,7 @@ def tracker_step(
     prm: np.ndarray,
     state_x: np.ndarray,
     state_p: np.ndarray,
-    status: np.ndarray,
-    history: np.ndarray,
-    since: np.ndarray,
-    negative: np.ndarray,
-    age: np.ndarray,
+    ints: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance every robot's tracks by one step and return the neighbour table.
 
@@ -307,11 +312,8 @@ def tracker_step(
         prm: Packed parameters (``P_*`` indices).
         state_x: ``(N, T, 4)`` track states ``(px, py, vx, vy)``, world frame (in place).
         state_p: ``(N, T, 4, 4)`` covariances (in place).
-        status: ``(N, T)`` ``FREE``, ``TENTATIVE`` or ``CONFIRMED`` (in place).
-        history: ``(N, T)`` paired-step bit mask, newest in bit 0 (in place).
-        since: ``(N, T)`` steps since last paired (in place).
-        negative: ``(N, T)`` consecutive contradicted unpaired steps (in place).
-        age: ``(N, T)`` steps since birth (in place).
+        ints: ``(N, T, NUM_INTS)`` integer track state (``I_*`` columns: status, paired
+            history, steps unpaired, contradicted steps, age, last paired beams), in place.
 
     Returns:
         ``(table (N, T, 5), counts (N,))``: confirmed tracks and tentative ones nearer than
@@ -319,6 +321,11 @@ def tracker_step(
     """
     n, beams = ranges.shape
     slots = state_x.shape[1]
+    status = ints[:, :, I_STATUS]
+    history = ints[:, :, I_HISTORY]
+    since = ints[:, :, I_SINCE]
+    negative = ints[:, :, I_NEGATIVE]
+    age = ints[:, :, I_AGE]
     rays = ray_angles.shape[0]
     per = rays // beams
     dt, range_max = prm[P_DT], prm[P_RANGE_MAX]
