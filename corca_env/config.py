@@ -221,6 +221,15 @@ class TrackerConfig:
         velocity_deadband_std: A track whose speed is within this many of its velocity
             standard deviations of rest is reported standing (0 = always the filter's
             velocity): a standing robot's velocity is then not its estimate's noise.
+        edge_entry_m: ``single_ray`` only: when a beam starts hitting a tracked robot, its
+            footprint's edge is on that beam's line and its centre this far from it, on the
+            side of the beams that hit it before (beam-to-beam transit).
+        edge_exit_m: ... and when a beam that hit it passes it by, its centre is this far past
+            that beam's line, in the direction it went.
+        edge_std_m: Standard deviation of those transit updates across the beam (0 = none).
+        edge_min_move_m: A track that no other beam hits gets a transit update only if it moved
+            across the beam, relative to the beam's own sweep, by more than this in the step
+            (else the side it came from or went to is unknown).
     """
 
     max_tracks: int = 12
@@ -258,6 +267,10 @@ class TrackerConfig:
     velocity_deadband_std: float = 1.0
     gap_push_m: float = 0.0
     cone_overlap_tol_m: float = 0.15
+    edge_entry_m: float = 0.28
+    edge_exit_m: float = 0.30
+    edge_std_m: float = 0.06
+    edge_min_move_m: float = 0.01
 
     def __post_init__(self) -> None:
         prefix = "perception.tracker."
@@ -273,7 +286,7 @@ class TrackerConfig:
             "spawn_exclusion_m", "tentative_max_miss_steps", "negative_core_shrink_m",
             "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m", "near_m",
             "near_coast_max_steps", "tentative_inflation_m", "velocity_deadband_std", "gap_push_m",
-            "cone_overlap_tol_m",
+            "cone_overlap_tol_m", "edge_entry_m", "edge_exit_m", "edge_std_m", "edge_min_move_m",
         ):  # fmt: skip
             value = getattr(self, name)
             require(value >= 0, f"{prefix}{name}", value, "a value >= 0")

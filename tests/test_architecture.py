@@ -157,7 +157,7 @@ WIDE_FUNCTIONS = {
     ("policies/orca/velocity.py", "compute_new_velocity"): 14,
     ("policies/orca/velocity.py", "compute_new_velocities"): 11,
     ("sim/encoding.py", "_encode"): 13,
-    ("sensors/sonar_tracker_kernels.py", "tracker_step"): 12,
+    ("sensors/sonar_tracker_kernels.py", "tracker_step"): 11,
 }
 
 

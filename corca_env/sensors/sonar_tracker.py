@@ -75,10 +75,10 @@ class SonarTracker:
         self.sonar = sonar
         self.num_robots = num_robots
         mounts, angles = ray_pattern(sonar)
-        self._ray_mounts = np.ascontiguousarray(mounts, dtype=np.float64)
-        self._ray_angles = np.ascontiguousarray(angles, dtype=np.float64)
-        self._axis_mounts = np.ascontiguousarray(MOUNTS_BODY_M, dtype=np.float64)
-        self._axis_angles = np.radians(HEADINGS_DEG)
+        self._rays = np.ascontiguousarray(np.column_stack((mounts, angles)), dtype=np.float64)
+        self._axes = np.ascontiguousarray(
+            np.column_stack((MOUNTS_BODY_M, np.radians(HEADINGS_DEG))), dtype=np.float64
+        )
         self._walls = np.ascontiguousarray(np.asarray(walls, dtype=np.float64).reshape(-1, 4))
         core = max(inscribed_radius(np.asarray(corners_body)) - tracker.negative_core_shrink_m, 0.0)
         cone_half = math.radians(sonar.cone_fov_deg) / 2 if sonar.model == "cone" else 0.0
@@ -124,6 +124,10 @@ class SonarTracker:
         prm[kernels.P_TENT_EXTRA] = tracker.tentative_inflation_m
         prm[kernels.P_VEL_DEADBAND] = tracker.velocity_deadband_std
         prm[kernels.P_GAP_PUSH] = tracker.gap_push_m
+        prm[kernels.P_EDGE_ENTRY] = tracker.edge_entry_m
+        prm[kernels.P_EDGE_EXIT] = tracker.edge_exit_m
+        prm[kernels.P_EDGE_VAR] = tracker.edge_std_m**2 if sonar.model == "single_ray" else 0.0
+        prm[kernels.P_EDGE_MIN_MOVE] = tracker.edge_min_move_m
         self._params = prm
         slots = tracker.max_tracks
         self._x = np.zeros((num_robots, slots, 4))
@@ -131,10 +135,12 @@ class SonarTracker:
         self._ints = np.zeros((num_robots, slots, kernels.NUM_INTS), dtype=np.int64)
         self._status = self._ints[:, :, kernels.I_STATUS]  # views, for reading
         self._since = self._ints[:, :, kernels.I_SINCE]
+        self._memory = np.zeros((num_robots, kernels.M_RANGES + NUM_TRANSDUCERS))
 
     def reset(self) -> None:
         """Forget every track (a new episode)."""
         self._status[:] = kernels.FREE
+        self._memory[:, kernels.M_VALID] = 0.0
 
     def update(
         self,
@@ -166,9 +172,8 @@ class SonarTracker:
             )
         del velocities
         table, counts = kernels.tracker_step(
-            ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._ray_mounts,
-            self._ray_angles, self._axis_mounts, self._axis_angles, self._walls, self._params,
-            self._x, self._p, self._ints,
+            ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._rays,
+            self._axes, self._walls, self._params, self._x, self._p, self._ints, self._memory,
         )  # fmt: skip
         width = max(int(counts.max()), 1) if n else 1
         return table[:, :width].copy(), counts

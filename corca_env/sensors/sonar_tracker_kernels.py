@@ -56,7 +56,11 @@ P_VEL_DEADBAND = 36
 P_GAP_PUSH = 37
 P_CONE_HALF = 38
 P_OVERLAP_TOL = 39
-NUM_PARAMS = 40
+P_EDGE_ENTRY = 40
+P_EDGE_EXIT = 41
+P_EDGE_VAR = 42
+P_EDGE_MIN_MOVE = 43
+NUM_PARAMS = 44
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
@@ -68,6 +72,14 @@ I_NEGATIVE = 3  # consecutive contradicted unpaired steps
 I_AGE = 4  # steps since birth
 I_BEAMS = 5  # bit mask of the beams paired with the track on the last step
 NUM_INTS = 6
+
+# columns of the per-robot memory (N, MEMORY_COLS): own pose and readings of the last step
+M_X, M_Y, M_HEADING, M_VALID, M_RANGES = 0, 1, 2, 3, 4
+
+# columns of the per-beam geometry of one robot's step (B, NUM_GEO), world frame
+G_EX, G_EY, G_UX, G_UY, G_RANGE, G_MX, G_MY = 0, 1, 2, 3, 4, 5, 6
+G_OLD_MX, G_OLD_MY, G_OLD_UX, G_OLD_UY, G_OLD_RANGE = 7, 8, 9, 10, 11
+NUM_GEO = 12
 
 
 @numba.njit(cache=True)
@@ -237,6 +249,128 @@ def _popcount(bits: int, window: int) -> int:
 
 
 @numba.njit(cache=True)
+def _beam_geometry(
+    ranges: np.ndarray,
+    pose: np.ndarray,
+    axes_body: np.ndarray,
+    memory: np.ndarray,
+    ex: np.ndarray,
+    ey: np.ndarray,
+    ux: np.ndarray,
+    uy: np.ndarray,
+    geo: np.ndarray,
+) -> None:
+    """Each beam's line now and a step ago, world frame, into ``geo`` (``G_*`` columns).
+
+    A step ago is the remembered own pose and reading (``memory``); without one (the first
+    step) the beam's old line is its line now and its old reading the range limit's.
+    """
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    valid = memory[M_VALID] > 0.0
+    px, py, ph = (memory[M_X], memory[M_Y], memory[M_HEADING]) if valid else (
+        pose[0], pose[1], pose[2])  # fmt: skip
+    pc, ps = math.cos(ph), math.sin(ph)
+    for b in range(ranges.shape[0]):
+        geo[b, G_EX], geo[b, G_EY], geo[b, G_UX], geo[b, G_UY] = ex[b], ey[b], ux[b], uy[b]
+        geo[b, G_RANGE] = ranges[b]
+        geo[b, G_MX] = pose[0] + c * axes_body[b, 0] - s * axes_body[b, 1]
+        geo[b, G_MY] = pose[1] + s * axes_body[b, 0] + c * axes_body[b, 1]
+        hc, hs = math.cos(axes_body[b, 2]), math.sin(axes_body[b, 2])
+        geo[b, G_OLD_MX] = px + pc * axes_body[b, 0] - ps * axes_body[b, 1]
+        geo[b, G_OLD_MY] = py + ps * axes_body[b, 0] + pc * axes_body[b, 1]
+        geo[b, G_OLD_UX] = pc * hc - ps * hs
+        geo[b, G_OLD_UY] = ps * hc + pc * hs
+        geo[b, G_OLD_RANGE] = memory[M_RANGES + b] if valid else math.inf
+
+
+@numba.njit(cache=True)
+def _side_of(mask: int, b: int, geo: np.ndarray) -> float:
+    """Side of beam ``b`` on which the beams in ``mask`` lie at its range: +1 left, -1 right.
+
+    Each beam ``k`` is taken at ``b``'s reading along its own axis, so that parallel beams
+    (the two side transducers) count by their offset and diverging ones by their angle.
+    0 when ``mask`` holds no beam but ``b``.
+    """
+    nx, ny = -geo[b, G_UY], geo[b, G_UX]
+    total = 0.0
+    for k in range(geo.shape[0]):
+        if (mask >> k) & 1 and k != b:
+            qx = geo[k, G_MX] + geo[b, G_RANGE] * geo[k, G_UX] - geo[b, G_EX]
+            qy = geo[k, G_MY] + geo[b, G_RANGE] * geo[k, G_UY] - geo[b, G_EY]
+            total += nx * qx + ny * qy
+    return 1.0 if total > 0.0 else (-1.0 if total < 0.0 else 0.0)
+
+
+@numba.njit(cache=True)
+def _beam_edges(
+    x: np.ndarray, p: np.ndarray, previous: int, current: int, geo: np.ndarray, prm: np.ndarray
+) -> None:
+    """Beam-to-beam transits of a track: its footprint's edge on a beam's line.
+
+    The point measurement puts a robot on the axis of the beams that hit it, wherever across
+    its footprint they struck; a robot sliding across a beam reads a constant range there, so
+    its motion across the beams shows only when a beam starts or stops hitting it. Then the
+    footprint's edge crossed that beam's line during the last step, and the centre lies half
+    a footprint from it: on the side it came from when the beam joins the track
+    (``P_EDGE_ENTRY``), past the beam on the side it went when a beam that hit it now passes
+    it by (``P_EDGE_EXIT``). Each is a scalar update across the beam; two of them a known time
+    apart give the velocity across the beams, which the point measurement never sees.
+
+    The side is that of the track's other beams where there are any; otherwise the way the
+    robot moved relative to the beam in the step: its predicted displacement less the
+    beam line's own sweep (from the remembered own pose: a turning robot sweeps its beams
+    across parked ones). The edge crossed the line somewhere during that relative move, so
+    the centre is placed half of it further and its variance grows by its square / 12.
+
+    Args:
+        x: Track state ``(px, py, vx, vy)`` (in place).
+        p: Its covariance (in place).
+        previous: Bit mask of the beams paired with the track last step.
+        current: Bit mask of the beams paired with it now.
+        geo: ``(B, NUM_GEO)`` beam lines now and a step ago (see :func:`_beam_geometry`).
+        prm: Packed parameters.
+    """
+    dt = prm[P_DT]
+    for b in range(geo.shape[0]):
+        was, now = (previous >> b) & 1, (current >> b) & 1
+        if was == now:
+            continue
+        ux, uy, mx, my = geo[b, G_UX], geo[b, G_UY], geo[b, G_MX], geo[b, G_MY]
+        nx, ny = -uy, ux  # left of the beam
+        along = (x[0] - mx) * ux + (x[1] - my) * uy
+        if along <= 0.0:
+            continue
+        # the track's move across the beam line in the last step, relative to the line
+        ox, oy = geo[b, G_OLD_MX] + along * geo[b, G_OLD_UX], geo[b, G_OLD_MY] + along * geo[
+            b, G_OLD_UY]  # fmt: skip
+        rel = dt * (x[2] * nx + x[3] * ny) - (
+            (mx + along * ux - ox) * nx + (my + along * uy - oy) * ny
+        )
+        if now:  # joined: genuine if the beam passed this robot by a step ago
+            old_along = (x[0] - dt * x[2] - geo[b, G_OLD_MX]) * geo[b, G_OLD_UX] + (
+                x[1] - dt * x[3] - geo[b, G_OLD_MY]) * geo[b, G_OLD_UY]  # fmt: skip
+            if geo[b, G_OLD_RANGE] <= old_along:
+                continue
+            side = _side_of(previous, b, geo)
+            if side == 0.0 and abs(rel) > prm[P_EDGE_MIN_MOVE]:
+                side = -1.0 if rel > 0.0 else 1.0  # it came from where it moved away from
+            offset = prm[P_EDGE_ENTRY] - 0.5 * abs(rel)
+        else:  # left: genuine if the beam now passes the robot by (not a nearer object)
+            if geo[b, G_RANGE] >= prm[P_RANGE_MAX] - 1e-9 and prm[P_MAX_RANGE_INFO] == 0.0:
+                continue
+            if geo[b, G_RANGE] <= along:
+                continue
+            side = _side_of(current, b, geo)
+            if side == 0.0 and abs(rel) > prm[P_EDGE_MIN_MOVE]:
+                side = 1.0 if rel > 0.0 else -1.0
+            offset = prm[P_EDGE_EXIT] + 0.5 * abs(rel)
+        if side == 0.0:
+            continue
+        var = prm[P_EDGE_VAR] + rel * rel / 12.0
+        _update_line(x, p, nx, ny, mx * nx + my * ny + side * offset, var)
+
+
+@numba.njit(cache=True)
 def _cone_bearings(
     ranges: np.ndarray,
     axis_angles: np.ndarray,
@@ -288,15 +422,14 @@ def tracker_step(
     ranges: np.ndarray,
     poses: np.ndarray,
     active: np.ndarray,
-    ray_mounts: np.ndarray,
-    ray_angles: np.ndarray,
-    axis_mounts: np.ndarray,
-    axis_angles: np.ndarray,
+    rays_body: np.ndarray,
+    axes_body: np.ndarray,
     walls: np.ndarray,
     prm: np.ndarray,
     state_x: np.ndarray,
     state_p: np.ndarray,
     ints: np.ndarray,
+    memory: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance every robot's tracks by one step and return the neighbour table.
 
@@ -304,16 +437,17 @@ def tracker_step(
         ranges: ``(N, B)`` sonar readings.
         poses: ``(N, 3)`` own poses ``(x, y, heading)``.
         active: ``(N,)`` robots that sense this step (the others' tracks are cleared).
-        ray_mounts: ``(B * k, 2)`` body-frame ray origins, transducer-major.
-        ray_angles: ``(B * k,)`` body-frame ray directions.
-        axis_mounts: ``(B, 2)`` transducer positions.
-        axis_angles: ``(B,)`` transducer headings.
+        rays_body: ``(B * k, 3)`` body-frame rays ``(x, y, direction)``, transducer-major.
+        axes_body: ``(B, 3)`` transducer positions and headings ``(x, y, heading)``.
         walls: ``(W, 4)`` known wall segments.
         prm: Packed parameters (``P_*`` indices).
         state_x: ``(N, T, 4)`` track states ``(px, py, vx, vy)``, world frame (in place).
         state_p: ``(N, T, 4, 4)`` covariances (in place).
         ints: ``(N, T, NUM_INTS)`` integer track state (``I_*`` columns: status, paired
             history, steps unpaired, contradicted steps, age, last paired beams), in place.
+        memory: ``(N, MEMORY_COLS)`` each robot's own pose and readings of its last step and
+            whether they are valid (``M_*`` columns), in place: the beam-to-beam transits need
+            where each beam was a step ago.
 
     Returns:
         ``(table (N, T, 5), counts (N,))``: confirmed tracks and tentative ones nearer than
@@ -326,8 +460,11 @@ def tracker_step(
     since = ints[:, :, I_SINCE]
     negative = ints[:, :, I_NEGATIVE]
     age = ints[:, :, I_AGE]
-    rays = ray_angles.shape[0]
+    rays = rays_body.shape[0]
     per = rays // beams
+    ray_mounts, ray_angles = rays_body[:, :2], rays_body[:, 2]
+    axis_mounts, axis_angles = axes_body[:, :2], axes_body[:, 2]
+    geo = np.zeros((beams, NUM_GEO))
     dt, range_max = prm[P_DT], prm[P_RANGE_MAX]
     core = prm[P_CORE]
     window = int(prm[P_CONFIRM_WINDOW])
@@ -352,6 +489,7 @@ def tracker_step(
     for i in range(n):
         if not active[i]:
             status[i, :] = FREE
+            memory[i, M_VALID] = 0.0
             continue
         c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
         # ---- map subtraction: the walls' reading of every transducer, echoes nearer than it
@@ -388,6 +526,7 @@ def tracker_step(
                 ex[b] += ranges[i, b] * (vx - ux[b])
                 ey[b] += ranges[i, b] * (vy - uy[b])
                 ux[b], uy[b] = vx, vy
+        _beam_geometry(ranges[i], poses[i], axes_body, memory[i], ex, ey, ux, uy, geo)
         # ---- predict; each echo beam joins the track it fits best (Mahalanobis, gated)
         for t in range(slots):
             paired[t] = False
@@ -428,6 +567,15 @@ def tracker_step(
             paired[t] = True
             zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], lat, member, prm)
             _update_position(state_x[i, t], state_p[i, t], zx, zy, r00, r01, r11)
+        for t in range(slots):  # transits: beams that joined or left a track since last step
+            current = 0
+            if paired[t]:
+                for b in range(beams):
+                    if owner[b] == t:
+                        current |= 1 << b
+            if status[i, t] != FREE and prm[P_EDGE_VAR] > 0.0:
+                _beam_edges(state_x[i, t], state_p[i, t], ints[i, t, I_BEAMS], current, geo, prm)
+            ints[i, t, I_BEAMS] = current
         # ---- the remaining echoes: clusters of ring-adjacent beams with close echo points,
         # no wider than a footprint, each a candidate new track
         for b in range(beams):
@@ -577,6 +725,10 @@ def tracker_step(
                     state_p[i, t, 1, 0], state_p[i, t, 1, 1] = cr[k, 1], cr[k, 2]
                     state_p[i, t, 2, 2] = state_p[i, t, 3, 3] = prm[P_INIT_SPEED_VAR]
                     history[i, t], since[i, t], negative[i, t], age[i, t] = 1, 0, 0, 0
+                    ints[i, t, I_BEAMS] = 0
+                    for b in range(beams):
+                        if free_echo[b] and cluster_of[b] == k:
+                            ints[i, t, I_BEAMS] |= 1 << b
                     if prm[P_CONFIRM_HITS] <= 1:
                         status[i, t] = CONFIRMED
                     break
@@ -597,6 +749,9 @@ def tracker_step(
             order[slot] = t
             k += 1
         counts[i] = k
+        memory[i, M_X], memory[i, M_Y], memory[i, M_HEADING] = poses[i, 0], poses[i, 1], poses[i, 2]
+        memory[i, M_RANGES : M_RANGES + beams] = ranges[i]
+        memory[i, M_VALID] = 1.0
         for slot in range(k):
             t = order[slot]
             table[i, slot, 0] = state_x[i, t, 0] - poses[i, 0]
