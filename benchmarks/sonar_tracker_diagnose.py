@@ -185,7 +185,11 @@ def _episode(
                     errs.setdefault(key, []).append(float(np.hypot(*err)))
                     depth.append(float(err @ u))
                     across.append(float(u[0] * err[1] - u[1] * err[0]))
-                elif step - last_seen[i, j] <= 10:
+                else:
+                    ago = step - last_seen[i, j]
+                    age = "<=1 s" if ago <= 10 else ("1-5 s" if ago <= 50 else ">5 s or never")
+                    classes[f"{kind} missed, last seen {age} ago"] += 1
+                if not found and step - last_seen[i, j] <= 10:
                     classes[
                         f"missed, seen <=1 s ago ({kind}): " + _why(tracker, i, truth[j], poses[i])
                     ] += 1
@@ -228,12 +232,14 @@ ERRS: dict[str, list[float]] = {}
 def _report(
     scenario: str, classes: Counter[str], depth: np.ndarray, across: np.ndarray, gg: np.ndarray
 ) -> None:
-    total = sum(v for k, v in classes.items() if not k.startswith("missed,"))
+    total = sum(v for k, v in classes.items() if k.endswith((" found", " missed")))
     print(f"== {scenario}: {total} neighbour-steps within 2.5 m in line of sight")
     for kind in ("visible", "occluded", "gap"):
         f, m = classes[f"{kind} found"], classes[f"{kind} missed"]
         if f + m:
             print(f"  {kind:<9} {f + m:6d} ({(f + m) / total:5.1%})  recall {f / (f + m):.3f}")
+    for key in sorted(k for k in classes if "last seen" in k):
+        print(f"  {key}: {classes[key]}")
     for key in sorted(k for k in classes if k.startswith(("missed,", "ghost"))):
         print(f"  {key}: {classes[key]}")
     if len(depth):

@@ -21,9 +21,11 @@ from typing import Any
 import numpy as np
 
 import corca_env
+from corca_env.config import EnvConfig
 from corca_env.physics.robot import footprint_corners
 from corca_env.policies.team import make_team
-from corca_env.sensors.estimation_quality import EstimationQuality
+from corca_env.sensors.estimation_quality import EstimationQuality, first_returns
+from corca_env.sensors.sonar import NUM_TRANSDUCERS, ray_pattern
 from corca_env.sensors.sonar_tracker import SonarTracker
 
 SCENARIOS = ("antipodal_jittered", "crossing", "random_arena", "doorway")
@@ -59,6 +61,11 @@ def run_episode(
     team = make_team(policy)
     team.reset({agent: seed for agent in env.agents})
     n = env.num_robots
+    mounts, angles = ray_pattern(config.sonar)
+    rays_body = np.column_stack((mounts, angles))
+    per = len(angles) // NUM_TRANSDUCERS
+    corners = footprint_corners(config.robot)
+    walls = np.asarray(env.spec.walls, dtype=np.float64).reshape(-1, 4)
     while env.agents:
         batch = env.observation_batch()
         rows = np.array([int(a.split("_")[1]) for a in batch.agents])
@@ -70,7 +77,8 @@ def run_episode(
         active[rows] = True
         table, counts = tracker.update(ranges, poses, velocities, active)
         truth = env.core.world  # scoring only
-        quality.update(truth.poses[:, :2], truth.velocities, active, table, counts)
+        seen = first_returns(truth.poses, rays_body, per, walls, corners)
+        quality.update(truth.poses[:, :2], truth.velocities, active, table, counts, seen)
         if closed_loop:
             batch = dataclasses.replace(batch, neighbors=table[rows], neighbor_counts=counts[rows])
         env.step_array(team.act_batch(batch))
@@ -92,7 +100,8 @@ def main() -> None:
         for name, value in (item.split("=") for item in args.tracker.split(",") if item)
     }
     header = (
-        f"{'scenario':<19} {'sonar':<11} {'recall':>6} {'rec_all':>7} {'pos_med':>7} "
+        f"{'scenario':<19} {'sonar':<11} {'recall':>6} {'rec_all':>7} {'rec_vis':>7} "
+        f"{'rec_1s':>6} {'pos_med':>7} "
         f"{'pos_p90':>7} "
         f"{'vel_med':>7} {'vel_p90':>7} {'ghosts':>6}"
     )
@@ -105,7 +114,7 @@ def main() -> None:
             policies = args.policies.split(",")
             groups = [[p] for p in policies] if args.closed_loop else [policies]
             for group in groups:
-                quality = EstimationQuality()
+                quality = EstimationQuality(dt_s=EnvConfig().sim.dt_s)
                 success, contacts = [], 0
                 for policy in group:
                     for seed in range(args.seeds):
@@ -118,7 +127,8 @@ def main() -> None:
                 s = quality.summary()
                 line = (
                     f"{scenario:<19} {variant:<11} {s['recall_2p5m']:6.3f} "
-                    f"{s['recall_2p5m_all']:7.3f} "
+                    f"{s['recall_2p5m_all']:7.3f} {s['recall_2p5m_visible']:7.3f} "
+                    f"{s['recall_2p5m_seen_1s']:6.3f} "
                     f"{s['position_error_median_m']:7.3f} {s['position_error_p90_m']:7.3f} "
                     f"{s['velocity_error_median_mps']:7.3f} {s['velocity_error_p90_mps']:7.3f} "
                     f"{s['ghosts_per_robot_step']:6.3f}"

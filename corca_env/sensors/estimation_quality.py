@@ -8,6 +8,14 @@ also those behind walls. Errors are those of matched pairs (so they are capped b
 read them with the recall and ghost rate beside them); a ghost is an estimate that matched no
 robot.
 
+Optionally (:meth:`EstimationQuality.update` given each step's first returns, see
+:func:`first_returns`), recall is also split by what a sonar could know: ``recall_2p5m_visible``
+counts the neighbours that one of the robot's beams returns from first at that step, and
+``recall_2p5m_seen_1s`` those that were such a first return within the last second. A robot in
+a beam gap or behind another robot the whole time cannot be in a sonar-only estimate; these two
+say how much of the recall's shortfall that is. They are added beside the other numbers, which
+they do not change.
+
 One step of every robot is one compiled call (:func:`score_step`).
 """
 
@@ -18,11 +26,71 @@ import math
 import numba
 import numpy as np
 
-from corca_env.geometry import segment_blocked
+from corca_env.geometry import ray_segment_hit, segment_blocked
 
 # counters accumulated by score_step
 NEAR, NEAR_ALL, FOUND, FOUND_ALL, GHOSTS, ROBOT_STEPS = range(6)
-NUM_COUNTERS = 6
+NEAR_VISIBLE, FOUND_VISIBLE, NEAR_RECENT, FOUND_RECENT = range(6, 10)
+NUM_COUNTERS = 10
+RECENT_S = 1.0
+"""A neighbour that was a first return within this many seconds counts as recently seen."""
+
+
+@numba.njit(cache=True)
+def first_returns(
+    poses: np.ndarray, rays_body: np.ndarray, per: int, walls: np.ndarray, corners: np.ndarray
+) -> np.ndarray:
+    """Which robots each robot's beams return from first (evaluation only: reads the truth).
+
+    Args:
+        poses: ``(N, 3)`` true poses.
+        rays_body: ``(R, 3)`` the sonar's rays in the body frame ``(x, y, direction)``,
+            transducer-major.
+        per: Rays per transducer (its reading is the nearest of their returns).
+        walls: ``(W, 4)`` wall segments.
+        corners: ``(4, 2)`` footprint corners in the body frame, in order around the box.
+
+    Returns:
+        ``(N, N)`` bool: ``[i, j]`` when a transducer of robot ``i`` returns from robot ``j``'s
+        footprint: the nearest return of its rays lies on it, before any wall or other robot.
+    """
+    n = poses.shape[0]
+    boxes = np.empty((n, 4, 4))
+    for j in range(n):
+        c, s = math.cos(poses[j, 2]), math.sin(poses[j, 2])
+        for k in range(4):
+            m = (k + 1) % 4
+            boxes[j, k, 0] = poses[j, 0] + c * corners[k, 0] - s * corners[k, 1]
+            boxes[j, k, 1] = poses[j, 1] + s * corners[k, 0] + c * corners[k, 1]
+            boxes[j, k, 2] = poses[j, 0] + c * corners[m, 0] - s * corners[m, 1]
+            boxes[j, k, 3] = poses[j, 1] + s * corners[m, 0] + c * corners[m, 1]
+    seen = np.zeros((n, n), dtype=np.bool_)
+    for i in range(n):
+        c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
+        best, hit = math.inf, -1
+        for r in range(rays_body.shape[0]):
+            if r % per == 0:
+                best, hit = math.inf, -1  # a new transducer
+            ox = poses[i, 0] + c * rays_body[r, 0] - s * rays_body[r, 1]
+            oy = poses[i, 1] + s * rays_body[r, 0] + c * rays_body[r, 1]
+            dx, dy = (
+                math.cos(poses[i, 2] + rays_body[r, 2]),
+                math.sin(poses[i, 2] + rays_body[r, 2]),
+            )
+            wall = best
+            for w in range(walls.shape[0]):
+                wall = ray_segment_hit(ox, oy, dx, dy, walls[w], wall)
+            if wall < best:
+                best, hit = wall, -1
+            for j in range(n):
+                if j != i:
+                    for e in range(4):
+                        d = ray_segment_hit(ox, oy, dx, dy, boxes[j, e], best)
+                        if d < best:
+                            best, hit = d, j
+            if r % per == per - 1 and hit >= 0:
+                seen[i, hit] = True
+    return seen
 
 
 @numba.njit(cache=True)
@@ -36,6 +104,7 @@ def score_step(
     recall_range_m: float,
     match_m: float,
     counters: np.ndarray,
+    seen_s: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Match and score one step of every robot; add to ``counters`` in place.
 
@@ -51,7 +120,9 @@ def score_step(
         walls: ``(W, 4)`` known walls (line of sight for recall).
         recall_range_m: True neighbours within this centre distance count for recall.
         match_m: Largest centre distance of a match.
-        counters: ``(NUM_COUNTERS,)`` int64 totals (``NEAR`` ... ``ROBOT_STEPS``), in place.
+        counters: ``(NUM_COUNTERS,)`` int64 totals (``NEAR`` ... ``FOUND_RECENT``), in place.
+        seen_s: ``(N, N)`` seconds since robot ``j`` was last a first return of robot ``i``'s
+            beams (0: now; inf: never), or ``(0, 0)`` to skip the visibility counters.
 
     Returns:
         ``(position errors, velocity errors)`` of this step's matched pairs.
@@ -122,6 +193,13 @@ def score_step(
                 continue
             counters[NEAR] += 1
             counters[FOUND] += matched[j]
+            if seen_s.shape[0] == n:
+                if seen_s[i, j] == 0.0:
+                    counters[NEAR_VISIBLE] += 1
+                    counters[FOUND_VISIBLE] += matched[j]
+                if seen_s[i, j] <= RECENT_S:
+                    counters[NEAR_RECENT] += 1
+                    counters[FOUND_RECENT] += matched[j]
     return pos_err[:m], vel_err[:m]
 
 
@@ -132,11 +210,18 @@ class EstimationQuality:
         walls: ``(W, 2, 2)`` known walls (for line of sight).
         recall_range_m: True neighbours whose centre is within this distance count for recall.
         match_m: Largest centre distance of a match.
+        dt_s: Time between updates (for the time since a neighbour was last seen).
     """
 
     def __init__(
-        self, walls: np.ndarray | None = None, recall_range_m: float = 2.5, match_m: float = 0.5
+        self,
+        walls: np.ndarray | None = None,
+        recall_range_m: float = 2.5,
+        match_m: float = 0.5,
+        dt_s: float = 0.1,
     ) -> None:
+        self.dt_s = float(dt_s)
+        self._seen_s = np.zeros((0, 0))
         self.walls = np.zeros((0, 4))
         if walls is not None:
             self.reset_walls(walls)
@@ -147,8 +232,9 @@ class EstimationQuality:
         self._vel_err: list[np.ndarray] = []
 
     def reset_walls(self, walls: np.ndarray) -> None:
-        """Use another wall map from now on (a new episode's)."""
+        """Use another wall map from now on (a new episode's: forgets who was seen when)."""
         self.walls = np.ascontiguousarray(np.asarray(walls, dtype=np.float64).reshape(-1, 4))
+        self._seen_s = np.zeros((0, 0))
 
     def update(
         self,
@@ -157,20 +243,40 @@ class EstimationQuality:
         active: np.ndarray,
         table: np.ndarray,
         counts: np.ndarray,
+        first_return: np.ndarray | None = None,
     ) -> None:
-        """Score one step (arguments as :func:`score_step`)."""
+        """Score one step (arguments as :func:`score_step`).
+
+        Args:
+            positions: ``(N, 2)`` true centres.
+            velocities: ``(N, 2)`` true velocities.
+            active: ``(N,)`` robots that take part.
+            table: ``(N, K, 5)`` estimates.
+            counts: ``(N,)`` estimates per robot.
+            first_return: Optional ``(N, N)`` :func:`first_returns` of this step; given every
+                step, the visible and recently-seen recalls are counted too.
+        """
+        n = len(positions)
+        if first_return is not None:
+            if self._seen_s.shape != (n, n):
+                self._seen_s = np.full((n, n), np.inf)
+            self._seen_s = np.where(first_return, 0.0, self._seen_s + self.dt_s)
         pos_err, vel_err = score_step(
             np.asarray(positions, dtype=np.float64), np.asarray(velocities, dtype=np.float64),
             np.asarray(active, dtype=np.bool_), np.asarray(table, dtype=np.float64),
             np.asarray(counts, dtype=np.int64), self.walls, self.recall_range_m, self.match_m,
-            self.counters,
+            self.counters, self._seen_s if first_return is not None else np.zeros((0, 0)),
         )  # fmt: skip
         if len(pos_err):
             self._pos_err.append(pos_err)
             self._vel_err.append(vel_err)
 
     def summary(self) -> dict[str, float]:
-        """Recall, median and p90 errors of matched estimates, ghosts per robot-step."""
+        """Recall, median and p90 errors of matched estimates, ghosts per robot-step.
+
+        ``recall_2p5m_visible`` and ``recall_2p5m_seen_1s`` are there only when
+        :meth:`update` was given the first returns.
+        """
         pos = np.concatenate(self._pos_err) if self._pos_err else np.zeros(0)
         vel = np.concatenate(self._vel_err) if self._vel_err else np.zeros(0)
         c = self.counters
@@ -181,7 +287,7 @@ class EstimationQuality:
         def ratio(num: int, den: int) -> float:
             return int(num) / int(den) if den else float("nan")
 
-        return {
+        out = {
             "recall_2p5m": ratio(c[FOUND], c[NEAR]),
             "recall_2p5m_all": ratio(c[FOUND_ALL], c[NEAR_ALL]),
             "position_error_median_m": pct(pos, 50),
@@ -190,3 +296,7 @@ class EstimationQuality:
             "velocity_error_p90_mps": pct(vel, 90),
             "ghosts_per_robot_step": int(c[GHOSTS]) / max(int(c[ROBOT_STEPS]), 1),
         }
+        if c[NEAR_RECENT]:
+            out["recall_2p5m_visible"] = ratio(c[FOUND_VISIBLE], c[NEAR_VISIBLE])
+            out["recall_2p5m_seen_1s"] = ratio(c[FOUND_RECENT], c[NEAR_RECENT])
+        return out
