@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from corca_env.config import RobotConfig, SonarConfig
+from corca_env.physics.robot import footprint_corners
 from corca_env.sensors.estimation_quality import (
     FOUND,
     FOUND_ALL,
@@ -17,7 +19,9 @@ from corca_env.sensors.estimation_quality import (
     NEAR_ALL,
     ROBOT_STEPS,
     EstimationQuality,
+    first_returns,
 )
+from corca_env.sensors.sonar import ray_pattern
 
 WALLS = np.array([[[-1, -3], [-1, 3]], [[2, -2], [2, 4]], [[-4, 1], [4, 1.2]]], dtype=float)
 
@@ -91,3 +95,24 @@ def test_a_wall_between_the_centres_takes_a_neighbour_out_of_recall_only() -> No
     summary = quality.summary()
     assert summary["recall_2p5m_all"] == 0.0
     assert summary["recall_2p5m"] != summary["recall_2p5m"]  # none in sight: undefined (NaN)
+
+
+def test_visible_recall_leaves_out_a_robot_hidden_behind_another() -> None:
+    mounts, angles = ray_pattern(SonarConfig())
+    rays = np.column_stack((mounts, angles))
+    corners = footprint_corners(RobotConfig())
+    poses = np.array([[0.0, 0.0, 0.0], [1.5, 0.0, 0.0], [2.4, 0.0, 0.0]])  # 2 behind 1
+    seen = first_returns(poses, rays, 1, np.zeros((0, 4)), corners)
+    assert seen[0, 1] and not seen[0, 2] and not seen.diagonal().any()
+    table = np.zeros((3, 1, 5))
+    table[0, 0, :2] = [1.5, 0.0]  # robot 0 reports robot 1 only; the others report nothing
+    quality = EstimationQuality()
+    quality.update(
+        poses[:, :2], np.zeros((3, 2)), np.ones(3, bool), table, np.array([1, 0, 0]), seen
+    )
+    summary = quality.summary()
+    visible_pairs = int(seen.sum())  # every pair is within 2.5 m here
+    assert summary["recall_2p5m"] == 1 / 6
+    assert summary["recall_2p5m_visible"] == 1 / visible_pairs
+    assert summary["recall_2p5m_seen_1s"] == 1 / visible_pairs  # the first step: seen = visible
+    assert "recall_2p5m_visible" not in EstimationQuality().summary()
