@@ -164,7 +164,9 @@ def _episode(
                 if gaps.min() > 1.0:
                     kind = "far"
                 state = _state_of(tracker, i, table[i, g, :2] + poses[i, :2])
-                classes[f"ghost {kind} {state}"] += 1
+                reach = float(np.hypot(*table[i, g, :2]))
+                where = "<1.5 m" if reach < 1.5 else ("1.5-2.5 m" if reach < 2.5 else ">2.5 m")
+                classes[f"ghost {kind} {state} at {where}"] += 1
             for jj, j in enumerate(others):
                 gap = truth[j, :2] - truth[i, :2]
                 dist = float(np.hypot(*gap))
@@ -175,6 +177,18 @@ def _episode(
                     continue
                 kind = "visible" if visible else ("occluded" if alone[i, :, j].any() else "gap")
                 found = jj in pairs
+                if visible and int((first[i] == j).sum()) == 1:
+                    # where across its footprint the only beam on it struck: the true centre's
+                    # distance from that beam's axis, the floor of a one-beam estimate
+                    r = int(np.flatnonzero(first[i] == j)[0])
+                    heading = truth[i, 2] + angles[r]
+                    c, s_ = np.cos(truth[i, 2]), np.sin(truth[i, 2])
+                    ox = truth[i, 0] + c * mounts[r, 0] - s_ * mounts[r, 1]
+                    oy = truth[i, 1] + s_ * mounts[r, 0] + c * mounts[r, 1]
+                    off = -(truth[j, 0] - ox) * np.sin(heading) + (truth[j, 1] - oy) * np.cos(
+                        heading
+                    )
+                    ERRS.setdefault("one-beam |true centre - beam axis|", []).append(abs(off))
                 classes[f"{kind} {'found' if found else 'missed'}"] += 1
                 if found:
                     err = est[pairs[jj]] - truth[j, :2]
@@ -204,7 +218,10 @@ def _state_of(tracker: SonarTracker, i: int, xy: np.ndarray) -> str:
     t = int(np.argmin(gaps))
     if tracker._status[i, t] == kernels.TENTATIVE:
         return "tentative"
-    return "confirmed, unseen" if tracker._since[i, t] > 0 else "confirmed, paired"
+    since = int(tracker._since[i, t])
+    if since == 0:
+        return "confirmed, paired"
+    return "confirmed, unseen " + ("1-5" if since <= 5 else ("6-20" if since <= 20 else ">20"))
 
 
 def _why(tracker: SonarTracker, i: int, true_xy: np.ndarray, pose: np.ndarray) -> str:

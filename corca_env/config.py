@@ -230,6 +230,10 @@ class TrackerConfig:
         edge_min_move_m: A track that no other beam hits gets a transit update only if it moved
             across the beam, relative to the beam's own sweep, by more than this in the step
             (else the side it came from or went to is unknown).
+        report_coast_max_steps: A confirmed track unpaired for more steps than this is kept
+            (it may pair again) but no longer reported ...
+        report_coast_near_m: ... unless it lies within this distance (where a missed
+            neighbour costs more than a ghost).
     """
 
     max_tracks: int = 12
@@ -239,7 +243,7 @@ class TrackerConfig:
     cluster_width_m: float = 0.7
     center_offset_m: float = 0.24
     sigma_along_m: float = 0.1
-    sigma_across_m: float = 0.18
+    sigma_across_m: float = 0.25
     cone_across_gain: float = 0.5
     accel_std_mps2: float = 0.5
     init_speed_std_mps: float = 0.5
@@ -252,7 +256,7 @@ class TrackerConfig:
     coast_max_steps: int = 20
     coast_speed_decay_s: float = 2.0
     coast_accel_std_mps2: float = 0.2
-    max_position_std_m: float = 0.6
+    max_position_std_m: float = 0.75
     negative_core_shrink_m: float = 0.05
     negative_margin_m: float = 0.1
     push_std_m: float = 0.1
@@ -267,10 +271,12 @@ class TrackerConfig:
     velocity_deadband_std: float = 1.0
     gap_push_m: float = 0.0
     cone_overlap_tol_m: float = 0.15
-    edge_entry_m: float = 0.28
-    edge_exit_m: float = 0.30
+    edge_entry_m: float = 0.27
+    edge_exit_m: float = 0.36
     edge_std_m: float = 0.06
     edge_min_move_m: float = 0.01
+    report_coast_max_steps: int = 5
+    report_coast_near_m: float = 2.0
 
     def __post_init__(self) -> None:
         prefix = "perception.tracker."
@@ -287,6 +293,8 @@ class TrackerConfig:
             "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m", "near_m",
             "near_coast_max_steps", "tentative_inflation_m", "velocity_deadband_std", "gap_push_m",
             "cone_overlap_tol_m", "edge_entry_m", "edge_exit_m", "edge_std_m", "edge_min_move_m",
+            "report_coast_max_steps",
+            "report_coast_near_m",
         ):  # fmt: skip
             value = getattr(self, name)
             require(value >= 0, f"{prefix}{name}", value, "a value >= 0")

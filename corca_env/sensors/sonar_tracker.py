@@ -128,6 +128,8 @@ class SonarTracker:
         prm[kernels.P_EDGE_EXIT] = tracker.edge_exit_m
         prm[kernels.P_EDGE_VAR] = tracker.edge_std_m**2 if sonar.model == "single_ray" else 0.0
         prm[kernels.P_EDGE_MIN_MOVE] = tracker.edge_min_move_m
+        prm[kernels.P_REPORT_COAST] = tracker.report_coast_max_steps
+        prm[kernels.P_REPORT_NEAR] = tracker.report_coast_near_m
         self._params = prm
         slots = tracker.max_tracks
         self._x = np.zeros((num_robots, slots, 4))

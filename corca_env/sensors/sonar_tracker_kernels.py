@@ -60,7 +60,9 @@ P_EDGE_ENTRY = 40
 P_EDGE_EXIT = 41
 P_EDGE_VAR = 42
 P_EDGE_MIN_MOVE = 43
-NUM_PARAMS = 44
+P_REPORT_COAST = 44
+P_REPORT_NEAR = 45
+NUM_PARAMS = 46
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
@@ -740,6 +742,8 @@ def tracker_step(
             d = math.hypot(state_x[i, t, 0] - poses[i, 0], state_x[i, t, 1] - poses[i, 1])
             if status[i, t] == TENTATIVE and d >= prm[P_NEAR]:
                 continue
+            if since[i, t] > prm[P_REPORT_COAST] and d >= prm[P_REPORT_NEAR]:
+                continue  # kept for re-pairing, not reported: its memory has gone stale
             slot = k
             while slot > 0 and dist[slot - 1] > d:
                 dist[slot] = dist[slot - 1]

@@ -95,6 +95,44 @@ def test_a_robot_approaching_at_half_a_metre_per_second_gets_its_velocity() -> N
     assert len(errors) > 10 and max(errors) < 0.1, np.round(errors, 3)
 
 
+def _crossing_velocity_errors(ahead_m: float, **params: float) -> np.ndarray:
+    """Velocity errors of a robot crossing ``ahead_m`` in front of robot 0 at 0.5 m/s.
+
+    It drives nose first from 2.5 m to the left to 2.5 m to the right. The errors are those
+    from 1 s after a front transducer (headings +-30 and +-10 degrees) first hears it, while
+    its centre's bearing is within +-30 degrees (where the front beams, 20 degrees apart, lie
+    across its path); inf where it is not reported.
+    """
+    sonar = SonarConfig()
+    tracker = _tracker(2, sonar, **params)
+    errors, heard = [], None
+    for step in range(100):
+        y = 2.5 - 0.05 * step
+        poses = np.array([[0.0, 0.0, 0.0], [ahead_m, y, -math.pi / 2]])
+        ranges = _scan(poses, sonar, np.random.default_rng(0))
+        table, counts = _feed(tracker, poses, ranges)
+        if heard is None and (ranges[0, 2:6] < ahead_m + 0.5).any():
+            heard = step
+        if heard is not None and step >= heard + 10 and abs(math.atan2(y, ahead_m)) <= math.pi / 6:
+            errors.append(np.hypot(*(table[0, 0, 2:4] - [0.0, -0.5])) if counts[0] else np.inf)
+    return np.array(errors)
+
+
+@pytest.mark.parametrize("ahead_m", [1.0, 1.5])
+def test_one_robot_crossing_at_half_a_metre_per_second_has_its_velocity_after_one_second(
+    ahead_m: float,
+) -> None:
+    errors = _crossing_velocity_errors(ahead_m)
+    assert len(errors) >= 20 and errors.max() < 0.1, np.round(errors, 3)
+
+
+def test_without_beam_to_beam_transits_a_crossing_robot_reads_far_slower() -> None:
+    # sliding along a beam, a robot's range stays the same: the point measurement alone sees
+    # it nearly standing until it has moved from beam to beam
+    errors = _crossing_velocity_errors(1.5, edge_std_m=0.0, sigma_across_m=0.18)
+    assert errors.max() > 0.3, np.round(errors, 3)
+
+
 def test_a_ghost_dies_within_two_steps_of_a_contradicting_beam() -> None:
     sonar = SonarConfig()
     tracker = _tracker(1, sonar)
