@@ -222,6 +222,7 @@ class EstimationQuality:
     ) -> None:
         self.dt_s = float(dt_s)
         self._seen_s = np.zeros((0, 0))
+        self._unseen = np.zeros((0, 0))  # passed when no first returns are given
         self.walls = np.zeros((0, 4))
         if walls is not None:
             self.reset_walls(walls)
@@ -265,7 +266,7 @@ class EstimationQuality:
             np.asarray(positions, dtype=np.float64), np.asarray(velocities, dtype=np.float64),
             np.asarray(active, dtype=np.bool_), np.asarray(table, dtype=np.float64),
             np.asarray(counts, dtype=np.int64), self.walls, self.recall_range_m, self.match_m,
-            self.counters, self._seen_s if first_return is not None else np.zeros((0, 0)),
+            self.counters, self._seen_s if first_return is not None else self._unseen,
         )  # fmt: skip
         if len(pos_err):
             self._pos_err.append(pos_err)

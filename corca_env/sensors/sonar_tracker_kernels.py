@@ -156,6 +156,32 @@ def _measurement(
 
 
 @numba.njit(cache=True)
+def _beam_measurement(
+    ex: np.ndarray,
+    ey: np.ndarray,
+    ux: np.ndarray,
+    uy: np.ndarray,
+    ranges: np.ndarray,
+    lateral: np.ndarray,
+    b: int,
+    prm: np.ndarray,
+) -> tuple[float, float, float, float, float]:
+    """:func:`_measurement` of beam ``b`` alone, without the loop over a member mask."""
+    ax, ay = ux[b], uy[b]
+    norm = max(math.hypot(ax, ay), 1e-12)
+    ax, ay = ax / norm, ay / norm
+    zx = ex[b] + prm[P_OFFSET] * ax
+    zy = ey[b] + prm[P_OFFSET] * ay
+    along_var = prm[P_SIGMA_ALONG] ** 2 + prm[P_NOISE_VAR]
+    across = prm[P_SIGMA_ACROSS] + prm[P_CONE_ACROSS] * ranges[b] * lateral[b]
+    across_var = across * across
+    r00 = along_var * ax * ax + across_var * ay * ay
+    r01 = (along_var - across_var) * ax * ay
+    r11 = along_var * ay * ay + across_var * ax * ax
+    return zx, zy, r00, r01, r11
+
+
+@numba.njit(cache=True)
 def _mahalanobis(
     x: np.ndarray, p: np.ndarray, zx: float, zy: float, r00: float, r01: float, r11: float
 ) -> float:
@@ -251,10 +277,19 @@ def _popcount(bits: int, window: int) -> int:
 
 
 @numba.njit(cache=True)
+def _wall_distance(px: float, py: float, wall: np.ndarray) -> float:
+    """Distance from ``(px, py)`` to the segment ``wall`` ``(ax, ay, bx, by)``."""
+    ax, ay = wall[0], wall[1]
+    ex, ey = wall[2] - ax, wall[3] - ay
+    wx, wy = px - ax, py - ay
+    t = min(max((wx * ex + wy * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
+    return math.hypot(wx - t * ex, wy - t * ey)
+
+
+@numba.njit(cache=True)
 def _beam_geometry(
     ranges: np.ndarray,
     pose: np.ndarray,
-    axes_body: np.ndarray,
     memory: np.ndarray,
     ex: np.ndarray,
     ey: np.ndarray,
@@ -264,24 +299,23 @@ def _beam_geometry(
 ) -> None:
     """Each beam's line now and a step ago, world frame, into ``geo`` (``G_*`` columns).
 
-    A step ago is the remembered own pose and reading (``memory``); without one (the first
-    step) the beam's old line is its line now and its old reading the range limit's.
+    A step ago is the remembered own pose and reading (``memory``); the old line is the line
+    now moved rigidly by the own motion since (one rotation for all beams). Without a memory
+    (the first step) the old line is the line now and the old reading infinite.
     """
-    c, s = math.cos(pose[2]), math.sin(pose[2])
     valid = memory[M_VALID] > 0.0
-    px, py, ph = (memory[M_X], memory[M_Y], memory[M_HEADING]) if valid else (
-        pose[0], pose[1], pose[2])  # fmt: skip
-    pc, ps = math.cos(ph), math.sin(ph)
+    px, py = (memory[M_X], memory[M_Y]) if valid else (pose[0], pose[1])
+    turn = memory[M_HEADING] - pose[2] if valid else 0.0
+    dc, ds = math.cos(turn), math.sin(turn)
     for b in range(ranges.shape[0]):
+        mx, my = ex[b] - ranges[b] * ux[b], ey[b] - ranges[b] * uy[b]
         geo[b, G_EX], geo[b, G_EY], geo[b, G_UX], geo[b, G_UY] = ex[b], ey[b], ux[b], uy[b]
-        geo[b, G_RANGE] = ranges[b]
-        geo[b, G_MX] = pose[0] + c * axes_body[b, 0] - s * axes_body[b, 1]
-        geo[b, G_MY] = pose[1] + s * axes_body[b, 0] + c * axes_body[b, 1]
-        hc, hs = math.cos(axes_body[b, 2]), math.sin(axes_body[b, 2])
-        geo[b, G_OLD_MX] = px + pc * axes_body[b, 0] - ps * axes_body[b, 1]
-        geo[b, G_OLD_MY] = py + ps * axes_body[b, 0] + pc * axes_body[b, 1]
-        geo[b, G_OLD_UX] = pc * hc - ps * hs
-        geo[b, G_OLD_UY] = ps * hc + pc * hs
+        geo[b, G_RANGE], geo[b, G_MX], geo[b, G_MY] = ranges[b], mx, my
+        rx, ry = mx - pose[0], my - pose[1]
+        geo[b, G_OLD_MX] = px + dc * rx - ds * ry
+        geo[b, G_OLD_MY] = py + ds * rx + dc * ry
+        geo[b, G_OLD_UX] = dc * ux[b] - ds * uy[b]
+        geo[b, G_OLD_UY] = ds * ux[b] + dc * uy[b]
         geo[b, G_OLD_RANGE] = memory[M_RANGES + b] if valid else math.inf
 
 
@@ -484,6 +518,11 @@ def tracker_step(
     member = np.zeros(beams, dtype=np.bool_)
     free_echo = np.zeros(beams, dtype=np.bool_)
     paired = np.empty(slots, dtype=np.bool_)
+    masks = np.zeros(slots, dtype=np.int64)
+    wall_gap = np.empty(walls.shape[0])
+    reach = 0.0  # farthest ray origin from the centre of rotation
+    for r in range(rays):
+        reach = max(reach, math.hypot(ray_mounts[r, 0], ray_mounts[r, 1]))
     order = np.empty(slots, dtype=np.int64)
     dist = np.empty(slots)
     ray_c, ray_s = np.cos(ray_angles), np.sin(ray_angles)  # rotated by each heading below
@@ -500,6 +539,8 @@ def tracker_step(
             oy[r] = poses[i, 1] + s * ray_mounts[r, 0] + c * ray_mounts[r, 1]
             dx[r] = c * ray_c[r] - s * ray_s[r]
             dy[r] = s * ray_c[r] + c * ray_s[r]
+        for w in range(walls.shape[0]):
+            wall_gap[w] = _wall_distance(poses[i, 0], poses[i, 1], walls[w])
         for b in range(beams):
             # an echo needs every ray's wall return beyond reading + margin: cast each ray only
             # that far and stop at the first wall inside it (most beams see a wall: one ray)
@@ -509,6 +550,8 @@ def tracker_step(
             r = b * per
             while echo[b] and r < (b + 1) * per:
                 for w in range(walls.shape[0]):
+                    if wall_gap[w] > limit + reach:
+                        continue  # no point of it within the limit of any ray origin
                     if ray_segment_hit(ox[r], oy[r], dx[r], dy[r], walls[w], limit) < limit:
                         echo[b] = False
                         break
@@ -528,7 +571,9 @@ def tracker_step(
                 ex[b] += ranges[i, b] * (vx - ux[b])
                 ey[b] += ranges[i, b] * (vy - uy[b])
                 ux[b], uy[b] = vx, vy
-        _beam_geometry(ranges[i], poses[i], axes_body, memory[i], ex, ey, ux, uy, geo)
+        edges = prm[P_EDGE_VAR] > 0.0
+        if edges:
+            _beam_geometry(ranges[i], poses[i], memory[i], ex, ey, ux, uy, geo)
         # ---- predict; each echo beam joins the track it fits best (Mahalanobis, gated)
         for t in range(slots):
             paired[t] = False
@@ -544,9 +589,7 @@ def tracker_step(
             owner[b] = -1
             if not echo[b]:
                 continue
-            member[:] = False
-            member[b] = True
-            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], lat, member, prm)
+            zx, zy, r00, r01, r11 = _beam_measurement(ex, ey, ux, uy, ranges[i], lat, b, prm)
             best_d2 = prm[P_GATE_CHI2]
             for t in range(slots):
                 if status[i, t] == FREE:
@@ -569,15 +612,15 @@ def tracker_step(
             paired[t] = True
             zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], lat, member, prm)
             _update_position(state_x[i, t], state_p[i, t], zx, zy, r00, r01, r11)
+        masks[:] = 0
+        for b in range(beams):
+            if owner[b] >= 0:
+                masks[owner[b]] |= 1 << b
         for t in range(slots):  # transits: beams that joined or left a track since last step
-            current = 0
-            if paired[t]:
-                for b in range(beams):
-                    if owner[b] == t:
-                        current |= 1 << b
-            if status[i, t] != FREE and prm[P_EDGE_VAR] > 0.0:
-                _beam_edges(state_x[i, t], state_p[i, t], ints[i, t, I_BEAMS], current, geo, prm)
-            ints[i, t, I_BEAMS] = current
+            previous = ints[i, t, I_BEAMS]
+            if edges and status[i, t] != FREE and previous != masks[t]:
+                _beam_edges(state_x[i, t], state_p[i, t], previous, masks[t], geo, prm)
+            ints[i, t, I_BEAMS] = masks[t]
         # ---- the remaining echoes: clusters of ring-adjacent beams with close echo points,
         # no wider than a footprint, each a candidate new track
         for b in range(beams):
