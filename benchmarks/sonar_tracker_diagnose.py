@@ -31,7 +31,8 @@ from corca_env.geometry import ray_segment_hit, segment_blocked
 from corca_env.physics.robot import footprint_corners
 from corca_env.policies.team import make_team
 from corca_env.sensors import sonar_tracker_kernels as kernels
-from corca_env.sensors.sonar import ray_pattern
+from corca_env.sensors.estimation_quality import first_returns
+from corca_env.sensors.sonar import NUM_TRANSDUCERS, ray_pattern
 from corca_env.sensors.sonar_tracker import SonarTracker
 
 SCENARIOS = ("antipodal_jittered", "crossing", "random_arena", "doorway")
@@ -153,6 +154,8 @@ def _episode(
         table, counts = tracker.update(ranges, poses, np.zeros((n, 2)), active)
         truth = env.core.world.poses.copy()
         first, alone = _ray_hits(truth, mounts, angles, walls, corners)
+        per = len(angles) // NUM_TRANSDUCERS
+        heard = first_returns(truth, np.column_stack((mounts, angles)), per, walls, corners)
         for i in rows:
             others = [j for j in rows if j != i]
             est = truth[i, :2] + table[i, : counts[i], :2]
@@ -170,14 +173,14 @@ def _episode(
             for jj, j in enumerate(others):
                 gap = truth[j, :2] - truth[i, :2]
                 dist = float(np.hypot(*gap))
-                visible = bool((first[i] == j).any())
+                visible = bool(heard[i, j])  # a transducer's nearest return is on it
                 if visible:
                     last_seen[i, j] = step
                 if dist > 2.5 or segment_blocked(*truth[i, :2], *truth[j, :2], walls):
                     continue
                 kind = "visible" if visible else ("occluded" if alone[i, :, j].any() else "gap")
                 found = jj in pairs
-                if visible and int((first[i] == j).sum()) == 1:
+                if per == 1 and visible and int((first[i] == j).sum()) == 1:
                     # where across its footprint the only beam on it struck: the true centre's
                     # distance from that beam's axis, the floor of a one-beam estimate
                     r = int(np.flatnonzero(first[i] == j)[0])
@@ -194,7 +197,7 @@ def _episode(
                     err = est[pairs[jj]] - truth[j, :2]
                     u = gap / max(dist, 1e-9)
                     state = _state_of(tracker, i, est[pairs[jj]])
-                    beams = int((first[i] == j).sum())
+                    beams = int((first[i] == j).sum())  # rays, for the cone
                     key = f"{state}, {min(beams, 2)} beams"
                     errs.setdefault(key, []).append(float(np.hypot(*err)))
                     depth.append(float(err @ u))
