@@ -230,6 +230,9 @@ class TrackerConfig:
         edge_min_move_m: A track that no other beam hits gets a transit update only if it moved
             across the beam, relative to the beam's own sweep, by more than this in the step
             (else the side it came from or went to is unknown).
+        transit_sigma_across_m: ``sigma_across_m`` in place of that one while the transits
+            are on (``single_ray`` and ``edge_std_m > 0``): the beam that a robot crossing the
+            beams enters must pass the gate of its track, which lags on the old beam's axis.
         report_coast_max_steps: A confirmed track unpaired for more steps than this is kept
             (it may pair again) but no longer reported ...
         report_coast_near_m: ... unless it lies within this distance (where a missed
@@ -243,7 +246,7 @@ class TrackerConfig:
     cluster_width_m: float = 0.7
     center_offset_m: float = 0.24
     sigma_along_m: float = 0.1
-    sigma_across_m: float = 0.25
+    sigma_across_m: float = 0.18
     cone_across_gain: float = 0.5
     accel_std_mps2: float = 0.5
     init_speed_std_mps: float = 0.5
@@ -275,6 +278,7 @@ class TrackerConfig:
     edge_exit_m: float = 0.36
     edge_std_m: float = 0.06
     edge_min_move_m: float = 0.01
+    transit_sigma_across_m: float = 0.25
     report_coast_max_steps: int = 5
     report_coast_near_m: float = 2.0
 
@@ -293,6 +297,7 @@ class TrackerConfig:
             "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m", "near_m",
             "near_coast_max_steps", "tentative_inflation_m", "velocity_deadband_std", "gap_push_m",
             "cone_overlap_tol_m", "edge_entry_m", "edge_exit_m", "edge_std_m", "edge_min_move_m",
+            "transit_sigma_across_m",
             "report_coast_max_steps",
             "report_coast_near_m",
         ):  # fmt: skip

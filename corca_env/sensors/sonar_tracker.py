@@ -92,7 +92,10 @@ class SonarTracker:
         prm[kernels.P_CLUSTER_WIDTH] = tracker.cluster_width_m
         prm[kernels.P_OFFSET] = tracker.center_offset_m
         prm[kernels.P_SIGMA_ALONG] = tracker.sigma_along_m
-        prm[kernels.P_SIGMA_ACROSS] = tracker.sigma_across_m
+        transits = sonar.model == "single_ray" and tracker.edge_std_m > 0
+        prm[kernels.P_SIGMA_ACROSS] = (
+            tracker.transit_sigma_across_m if transits else tracker.sigma_across_m
+        )
         prm[kernels.P_CONE_ACROSS] = tracker.cone_across_gain
         prm[kernels.P_CONE_HALF] = cone_half
         prm[kernels.P_OVERLAP_TOL] = tracker.cone_overlap_tol_m
@@ -126,7 +129,7 @@ class SonarTracker:
         prm[kernels.P_GAP_PUSH] = tracker.gap_push_m
         prm[kernels.P_EDGE_ENTRY] = tracker.edge_entry_m
         prm[kernels.P_EDGE_EXIT] = tracker.edge_exit_m
-        prm[kernels.P_EDGE_VAR] = tracker.edge_std_m**2 if sonar.model == "single_ray" else 0.0
+        prm[kernels.P_EDGE_VAR] = tracker.edge_std_m**2 if transits else 0.0
         prm[kernels.P_EDGE_MIN_MOVE] = tracker.edge_min_move_m
         prm[kernels.P_REPORT_COAST] = tracker.report_coast_max_steps
         prm[kernels.P_REPORT_NEAR] = tracker.report_coast_near_m

@@ -129,7 +129,7 @@ def test_one_robot_crossing_at_half_a_metre_per_second_has_its_velocity_after_on
 def test_without_beam_to_beam_transits_a_crossing_robot_reads_far_slower() -> None:
     # sliding along a beam, a robot's range stays the same: the point measurement alone sees
     # it nearly standing until it has moved from beam to beam
-    errors = _crossing_velocity_errors(1.5, edge_std_m=0.0, sigma_across_m=0.18)
+    errors = _crossing_velocity_errors(1.5, edge_std_m=0.0)
     assert errors.max() > 0.3, np.round(errors, 3)
 
 
