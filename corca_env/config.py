@@ -223,9 +223,11 @@ class TrackerConfig:
             velocity): a standing robot's velocity is then not its estimate's noise.
         edge_entry_m: ``single_ray`` only: when a beam starts hitting a tracked robot, its
             footprint's edge is on that beam's line and its centre this far from it, on the
-            side of the beams that hit it before (beam-to-beam transit).
+            side of the beams that hit it before (beam-to-beam transit). The default is the
+            Pioneer footprint's front about the centre of rotation: a diff-drive robot
+            crosses a beam nose first.
         edge_exit_m: ... and when a beam that hit it passes it by, its centre is this far past
-            that beam's line, in the direction it went.
+            that beam's line, in the direction it went (default: the footprint's rear).
         edge_std_m: Standard deviation of those transit updates across the beam (0 = none).
         edge_min_move_m: A track that no other beam hits gets a transit update only if it moved
             across the beam, relative to the beam's own sweep, by more than this in the step
@@ -297,9 +299,7 @@ class TrackerConfig:
             "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m", "near_m",
             "near_coast_max_steps", "tentative_inflation_m", "velocity_deadband_std", "gap_push_m",
             "cone_overlap_tol_m", "edge_entry_m", "edge_exit_m", "edge_std_m", "edge_min_move_m",
-            "transit_sigma_across_m",
-            "report_coast_max_steps",
-            "report_coast_near_m",
+            "transit_sigma_across_m", "report_coast_max_steps", "report_coast_near_m",
         ):  # fmt: skip
             value = getattr(self, name)
             require(value >= 0, f"{prefix}{name}", value, "a value >= 0")

@@ -16,17 +16,25 @@ Pipeline per robot and step (compiled in :mod:`corca_env.sensors.sonar_tracker_k
 3. A constant-velocity Kalman filter per track (world frame), with anisotropic measurement
    noise (small along the beam; across the beam the footprint's width, plus range times the
    cone's half-width for ``cone``), greedy Mahalanobis pairing, M-of-N confirmation.
-4. Negative information: a beam that crosses a track's core disc (the footprint's inscribed
+4. Beam-to-beam transits (``single_ray``): a beam that starts or stops hitting a track has
+   just been crossed by its footprint's edge, which fixes the centre across the beam (half a
+   footprint from the beam's line) and, two such events apart, the velocity across the beams
+   that the point measurement never sees. The side comes from the track's other beams or from
+   its move relative to the beam's own sweep (the tracker remembers each robot's last own pose
+   and readings for that).
+5. Negative information: a beam that crosses a track's core disc (the footprint's inscribed
    disc, which any beam through it must echo off) yet reads longer contradicts the track. An
    unpaired track contradicted on consecutive steps is deleted (ghosts die); a paired one is
    pushed out of the free beam by a one-dimensional update, which sharpens its lateral
    position where the beams are sparse.
-5. Confirmed tracks are reported with the robot radius inflated by their position standard
-   deviation (largest axis, capped).
+6. Confirmed tracks are reported with the robot radius inflated by their position standard
+   deviation (largest axis, capped); one unseen for more than a few steps only while it is
+   near (a stale memory farther away is kept for re-pairing, not reported).
 
 Deterministic (no random draws). Own velocity and turn rate are accepted for interface
 stability but not needed: with the exact own pose every step, tracking in the world frame
-needs no ego-motion compensation.
+needs no ego-motion compensation, and the beams' sweep between steps comes from the remembered
+last pose.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
 """Compiled body of :class:`corca_env.sensors.sonar_tracker.SonarTracker`: one call per step.
 
 Everything a step does (map subtraction, clustering, prediction, pairing, filter updates,
-negative information, track upkeep and the output table) runs in :func:`tracker_step`, so the
-whole estimator costs one numba dispatch. Robot ``i``'s part reads only row ``i`` of the inputs
-and writes only row ``i`` of the state.
+beam-to-beam transits, negative information, track upkeep and the output table) runs in
+:func:`tracker_step`, so the whole estimator costs one numba dispatch. Robot ``i``'s part reads
+only row ``i`` of the inputs and writes only row ``i`` of the state.
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ I_AGE = 4  # steps since birth
 I_BEAMS = 5  # bit mask of the beams paired with the track on the last step
 NUM_INTS = 6
 
-# columns of the per-robot memory (N, MEMORY_COLS): own pose and readings of the last step
+# columns of the per-robot memory (N, M_RANGES + B): own pose and readings of the last step
 M_X, M_Y, M_HEADING, M_VALID, M_RANGES = 0, 1, 2, 3, 4
 
 # columns of the per-beam geometry of one robot's step (B, NUM_GEO), world frame
@@ -481,7 +481,7 @@ def tracker_step(
         state_p: ``(N, T, 4, 4)`` covariances (in place).
         ints: ``(N, T, NUM_INTS)`` integer track state (``I_*`` columns: status, paired
             history, steps unpaired, contradicted steps, age, last paired beams), in place.
-        memory: ``(N, MEMORY_COLS)`` each robot's own pose and readings of its last step and
+        memory: ``(N, M_RANGES + B)`` each robot's own pose and readings of its last step and
             whether they are valid (``M_*`` columns), in place: the beam-to-beam transits need
             where each beam was a step ago.
 
