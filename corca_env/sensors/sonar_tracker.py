@@ -16,17 +16,25 @@ Pipeline per robot and step (compiled in :mod:`corca_env.sensors.sonar_tracker_k
 3. A constant-velocity Kalman filter per track (world frame), with anisotropic measurement
    noise (small along the beam; across the beam the footprint's width, plus range times the
    cone's half-width for ``cone``), greedy Mahalanobis pairing, M-of-N confirmation.
-4. Negative information: a beam that crosses a track's core disc (the footprint's inscribed
+4. Beam-to-beam transits (``single_ray``): a beam that starts or stops hitting a track has
+   just been crossed by its footprint's edge, which fixes the centre across the beam (half a
+   footprint from the beam's line) and, two such events apart, the velocity across the beams
+   that the point measurement never sees. The side comes from the track's other beams or from
+   its move relative to the beam's own sweep (the tracker remembers each robot's last own pose
+   and readings for that).
+5. Negative information: a beam that crosses a track's core disc (the footprint's inscribed
    disc, which any beam through it must echo off) yet reads longer contradicts the track. An
    unpaired track contradicted on consecutive steps is deleted (ghosts die); a paired one is
    pushed out of the free beam by a one-dimensional update, which sharpens its lateral
    position where the beams are sparse.
-5. Confirmed tracks are reported with the robot radius inflated by their position standard
-   deviation (largest axis, capped).
+6. Confirmed tracks are reported with the robot radius inflated by their position standard
+   deviation (largest axis, capped); one unseen for more than a few steps only while it is
+   near (a stale memory farther away is kept for re-pairing, not reported).
 
 Deterministic (no random draws). Own velocity and turn rate are accepted for interface
 stability but not needed: with the exact own pose every step, tracking in the world frame
-needs no ego-motion compensation.
+needs no ego-motion compensation, and the beams' sweep between steps comes from the remembered
+last pose.
 """
 
 from __future__ import annotations
@@ -75,10 +83,10 @@ class SonarTracker:
         self.sonar = sonar
         self.num_robots = num_robots
         mounts, angles = ray_pattern(sonar)
-        self._ray_mounts = np.ascontiguousarray(mounts, dtype=np.float64)
-        self._ray_angles = np.ascontiguousarray(angles, dtype=np.float64)
-        self._axis_mounts = np.ascontiguousarray(MOUNTS_BODY_M, dtype=np.float64)
-        self._axis_angles = np.radians(HEADINGS_DEG)
+        self._rays = np.ascontiguousarray(np.column_stack((mounts, angles)), dtype=np.float64)
+        self._axes = np.ascontiguousarray(
+            np.column_stack((MOUNTS_BODY_M, np.radians(HEADINGS_DEG))), dtype=np.float64
+        )
         self._walls = np.ascontiguousarray(np.asarray(walls, dtype=np.float64).reshape(-1, 4))
         core = max(inscribed_radius(np.asarray(corners_body)) - tracker.negative_core_shrink_m, 0.0)
         cone_half = math.radians(sonar.cone_fov_deg) / 2 if sonar.model == "cone" else 0.0
@@ -92,7 +100,10 @@ class SonarTracker:
         prm[kernels.P_CLUSTER_WIDTH] = tracker.cluster_width_m
         prm[kernels.P_OFFSET] = tracker.center_offset_m
         prm[kernels.P_SIGMA_ALONG] = tracker.sigma_along_m
-        prm[kernels.P_SIGMA_ACROSS] = tracker.sigma_across_m
+        transits = sonar.model == "single_ray" and tracker.edge_std_m > 0
+        prm[kernels.P_SIGMA_ACROSS] = (
+            tracker.transit_sigma_across_m if transits else tracker.sigma_across_m
+        )
         prm[kernels.P_CONE_ACROSS] = tracker.cone_across_gain
         prm[kernels.P_CONE_HALF] = cone_half
         prm[kernels.P_OVERLAP_TOL] = tracker.cone_overlap_tol_m
@@ -124,19 +135,25 @@ class SonarTracker:
         prm[kernels.P_TENT_EXTRA] = tracker.tentative_inflation_m
         prm[kernels.P_VEL_DEADBAND] = tracker.velocity_deadband_std
         prm[kernels.P_GAP_PUSH] = tracker.gap_push_m
+        prm[kernels.P_EDGE_ENTRY] = tracker.edge_entry_m
+        prm[kernels.P_EDGE_EXIT] = tracker.edge_exit_m
+        prm[kernels.P_EDGE_VAR] = tracker.edge_std_m**2 if transits else 0.0
+        prm[kernels.P_EDGE_MIN_MOVE] = tracker.edge_min_move_m
+        prm[kernels.P_REPORT_COAST] = tracker.report_coast_max_steps
+        prm[kernels.P_REPORT_NEAR] = tracker.report_coast_near_m
         self._params = prm
         slots = tracker.max_tracks
         self._x = np.zeros((num_robots, slots, 4))
         self._p = np.zeros((num_robots, slots, 4, 4))
-        self._status = np.zeros((num_robots, slots), dtype=np.int64)
-        self._history = np.zeros((num_robots, slots), dtype=np.int64)
-        self._since = np.zeros((num_robots, slots), dtype=np.int64)
-        self._negative = np.zeros((num_robots, slots), dtype=np.int64)
-        self._age = np.zeros((num_robots, slots), dtype=np.int64)
+        self._ints = np.zeros((num_robots, slots, kernels.NUM_INTS), dtype=np.int64)
+        self._status = self._ints[:, :, kernels.I_STATUS]  # views, for reading
+        self._since = self._ints[:, :, kernels.I_SINCE]
+        self._memory = np.zeros((num_robots, kernels.M_RANGES + NUM_TRANSDUCERS))
 
     def reset(self) -> None:
         """Forget every track (a new episode)."""
         self._status[:] = kernels.FREE
+        self._memory[:, kernels.M_VALID] = 0.0
 
     def update(
         self,
@@ -168,10 +185,8 @@ class SonarTracker:
             )
         del velocities
         table, counts = kernels.tracker_step(
-            ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._ray_mounts,
-            self._ray_angles, self._axis_mounts, self._axis_angles, self._walls, self._params,
-            self._x, self._p, self._status, self._history, self._since, self._negative,
-            self._age,
+            ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._rays,
+            self._axes, self._walls, self._params, self._x, self._p, self._ints, self._memory,
         )  # fmt: skip
         width = max(int(counts.max()), 1) if n else 1
         return table[:, :width].copy(), counts

@@ -1,9 +1,9 @@
 """Compiled body of :class:`corca_env.sensors.sonar_tracker.SonarTracker`: one call per step.
 
 Everything a step does (map subtraction, clustering, prediction, pairing, filter updates,
-negative information, track upkeep and the output table) runs in :func:`tracker_step`, so the
-whole estimator costs one numba dispatch. Robot ``i``'s part reads only row ``i`` of the inputs
-and writes only row ``i`` of the state.
+beam-to-beam transits, negative information, track upkeep and the output table) runs in
+:func:`tracker_step`, so the whole estimator costs one numba dispatch. Robot ``i``'s part reads
+only row ``i`` of the inputs and writes only row ``i`` of the state.
 """
 
 from __future__ import annotations
@@ -56,9 +56,32 @@ P_VEL_DEADBAND = 36
 P_GAP_PUSH = 37
 P_CONE_HALF = 38
 P_OVERLAP_TOL = 39
-NUM_PARAMS = 40
+P_EDGE_ENTRY = 40
+P_EDGE_EXIT = 41
+P_EDGE_VAR = 42
+P_EDGE_MIN_MOVE = 43
+P_REPORT_COAST = 44
+P_REPORT_NEAR = 45
+NUM_PARAMS = 46
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
+
+# columns of the packed integer track state (N, T, NUM_INTS)
+I_STATUS = 0  # FREE, TENTATIVE or CONFIRMED
+I_HISTORY = 1  # paired-step bit mask, newest in bit 0
+I_SINCE = 2  # steps since last paired
+I_NEGATIVE = 3  # consecutive contradicted unpaired steps
+I_AGE = 4  # steps since birth
+I_BEAMS = 5  # bit mask of the beams paired with the track on the last step
+NUM_INTS = 6
+
+# columns of the per-robot memory (N, M_RANGES + B): own pose and readings of the last step
+M_X, M_Y, M_HEADING, M_VALID, M_RANGES = 0, 1, 2, 3, 4
+
+# columns of the per-beam geometry of one robot's step (B, NUM_GEO), world frame
+G_EX, G_EY, G_UX, G_UY, G_RANGE, G_MX, G_MY = 0, 1, 2, 3, 4, 5, 6
+G_OLD_MX, G_OLD_MY, G_OLD_UX, G_OLD_UY, G_OLD_RANGE = 7, 8, 9, 10, 11
+NUM_GEO = 12
 
 
 @numba.njit(cache=True)
@@ -125,6 +148,32 @@ def _measurement(
     zy = sy / members + prm[P_OFFSET] * ay
     along_var = prm[P_SIGMA_ALONG] ** 2 + prm[P_NOISE_VAR]
     across = prm[P_SIGMA_ACROSS] / math.sqrt(members) + prm[P_CONE_ACROSS] * sr / members
+    across_var = across * across
+    r00 = along_var * ax * ax + across_var * ay * ay
+    r01 = (along_var - across_var) * ax * ay
+    r11 = along_var * ay * ay + across_var * ax * ax
+    return zx, zy, r00, r01, r11
+
+
+@numba.njit(cache=True)
+def _beam_measurement(
+    ex: np.ndarray,
+    ey: np.ndarray,
+    ux: np.ndarray,
+    uy: np.ndarray,
+    ranges: np.ndarray,
+    lateral: np.ndarray,
+    b: int,
+    prm: np.ndarray,
+) -> tuple[float, float, float, float, float]:
+    """:func:`_measurement` of beam ``b`` alone, without the loop over a member mask."""
+    ax, ay = ux[b], uy[b]
+    norm = max(math.hypot(ax, ay), 1e-12)
+    ax, ay = ax / norm, ay / norm
+    zx = ex[b] + prm[P_OFFSET] * ax
+    zy = ey[b] + prm[P_OFFSET] * ay
+    along_var = prm[P_SIGMA_ALONG] ** 2 + prm[P_NOISE_VAR]
+    across = prm[P_SIGMA_ACROSS] + prm[P_CONE_ACROSS] * ranges[b] * lateral[b]
     across_var = across * across
     r00 = along_var * ax * ax + across_var * ay * ay
     r01 = (along_var - across_var) * ax * ay
@@ -228,6 +277,136 @@ def _popcount(bits: int, window: int) -> int:
 
 
 @numba.njit(cache=True)
+def _wall_distance(px: float, py: float, wall: np.ndarray) -> float:
+    """Distance from ``(px, py)`` to the segment ``wall`` ``(ax, ay, bx, by)``."""
+    ax, ay = wall[0], wall[1]
+    ex, ey = wall[2] - ax, wall[3] - ay
+    wx, wy = px - ax, py - ay
+    t = min(max((wx * ex + wy * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
+    return math.hypot(wx - t * ex, wy - t * ey)
+
+
+@numba.njit(cache=True)
+def _beam_geometry(
+    ranges: np.ndarray,
+    pose: np.ndarray,
+    memory: np.ndarray,
+    ex: np.ndarray,
+    ey: np.ndarray,
+    ux: np.ndarray,
+    uy: np.ndarray,
+    geo: np.ndarray,
+) -> None:
+    """Each beam's line now and a step ago, world frame, into ``geo`` (``G_*`` columns).
+
+    A step ago is the remembered own pose and reading (``memory``); the old line is the line
+    now moved rigidly by the own motion since (one rotation for all beams). Without a memory
+    (the first step) the old line is the line now and the old reading infinite.
+    """
+    valid = memory[M_VALID] > 0.0
+    px, py = (memory[M_X], memory[M_Y]) if valid else (pose[0], pose[1])
+    turn = memory[M_HEADING] - pose[2] if valid else 0.0
+    dc, ds = math.cos(turn), math.sin(turn)
+    for b in range(ranges.shape[0]):
+        mx, my = ex[b] - ranges[b] * ux[b], ey[b] - ranges[b] * uy[b]
+        geo[b, G_EX], geo[b, G_EY], geo[b, G_UX], geo[b, G_UY] = ex[b], ey[b], ux[b], uy[b]
+        geo[b, G_RANGE], geo[b, G_MX], geo[b, G_MY] = ranges[b], mx, my
+        rx, ry = mx - pose[0], my - pose[1]
+        geo[b, G_OLD_MX] = px + dc * rx - ds * ry
+        geo[b, G_OLD_MY] = py + ds * rx + dc * ry
+        geo[b, G_OLD_UX] = dc * ux[b] - ds * uy[b]
+        geo[b, G_OLD_UY] = ds * ux[b] + dc * uy[b]
+        geo[b, G_OLD_RANGE] = memory[M_RANGES + b] if valid else math.inf
+
+
+@numba.njit(cache=True)
+def _side_of(mask: int, b: int, geo: np.ndarray) -> float:
+    """Side of beam ``b`` on which the beams in ``mask`` lie at its range: +1 left, -1 right.
+
+    Each beam ``k`` is taken at ``b``'s reading along its own axis, so that parallel beams
+    (the two side transducers) count by their offset and diverging ones by their angle.
+    0 when ``mask`` holds no beam but ``b``.
+    """
+    nx, ny = -geo[b, G_UY], geo[b, G_UX]
+    total = 0.0
+    for k in range(geo.shape[0]):
+        if (mask >> k) & 1 and k != b:
+            qx = geo[k, G_MX] + geo[b, G_RANGE] * geo[k, G_UX] - geo[b, G_EX]
+            qy = geo[k, G_MY] + geo[b, G_RANGE] * geo[k, G_UY] - geo[b, G_EY]
+            total += nx * qx + ny * qy
+    return 1.0 if total > 0.0 else (-1.0 if total < 0.0 else 0.0)
+
+
+@numba.njit(cache=True)
+def _beam_edges(
+    x: np.ndarray, p: np.ndarray, previous: int, current: int, geo: np.ndarray, prm: np.ndarray
+) -> None:
+    """Beam-to-beam transits of a track: its footprint's edge on a beam's line.
+
+    The point measurement puts a robot on the axis of the beams that hit it, wherever across
+    its footprint they struck; a robot sliding across a beam reads a constant range there, so
+    its motion across the beams shows only when a beam starts or stops hitting it. Then the
+    footprint's edge crossed that beam's line during the last step, and the centre lies half
+    a footprint from it: on the side it came from when the beam joins the track
+    (``P_EDGE_ENTRY``), past the beam on the side it went when a beam that hit it now passes
+    it by (``P_EDGE_EXIT``). Each is a scalar update across the beam; two of them a known time
+    apart give the velocity across the beams, which the point measurement never sees.
+
+    The side is that of the track's other beams where there are any; otherwise the way the
+    robot moved relative to the beam in the step: its predicted displacement less the
+    beam line's own sweep (from the remembered own pose: a turning robot sweeps its beams
+    across parked ones). The edge crossed the line somewhere during that relative move, so
+    the centre is placed half of it further and its variance grows by its square / 12.
+
+    Args:
+        x: Track state ``(px, py, vx, vy)`` (in place).
+        p: Its covariance (in place).
+        previous: Bit mask of the beams paired with the track last step.
+        current: Bit mask of the beams paired with it now.
+        geo: ``(B, NUM_GEO)`` beam lines now and a step ago (see :func:`_beam_geometry`).
+        prm: Packed parameters.
+    """
+    dt = prm[P_DT]
+    for b in range(geo.shape[0]):
+        was, now = (previous >> b) & 1, (current >> b) & 1
+        if was == now:
+            continue
+        ux, uy, mx, my = geo[b, G_UX], geo[b, G_UY], geo[b, G_MX], geo[b, G_MY]
+        nx, ny = -uy, ux  # left of the beam
+        along = (x[0] - mx) * ux + (x[1] - my) * uy
+        if along <= 0.0:
+            continue
+        # the track's move across the beam line in the last step, relative to the line
+        ox, oy = geo[b, G_OLD_MX] + along * geo[b, G_OLD_UX], geo[b, G_OLD_MY] + along * geo[
+            b, G_OLD_UY]  # fmt: skip
+        rel = dt * (x[2] * nx + x[3] * ny) - (
+            (mx + along * ux - ox) * nx + (my + along * uy - oy) * ny
+        )
+        if now:  # joined: genuine if the beam passed this robot by a step ago
+            old_along = (x[0] - dt * x[2] - geo[b, G_OLD_MX]) * geo[b, G_OLD_UX] + (
+                x[1] - dt * x[3] - geo[b, G_OLD_MY]) * geo[b, G_OLD_UY]  # fmt: skip
+            if geo[b, G_OLD_RANGE] <= old_along:
+                continue
+            side = _side_of(previous, b, geo)
+            if side == 0.0 and abs(rel) > prm[P_EDGE_MIN_MOVE]:
+                side = -1.0 if rel > 0.0 else 1.0  # it came from where it moved away from
+            offset = prm[P_EDGE_ENTRY] - 0.5 * abs(rel)
+        else:  # left: genuine if the beam now passes the robot by (not a nearer object)
+            if geo[b, G_RANGE] >= prm[P_RANGE_MAX] - 1e-9 and prm[P_MAX_RANGE_INFO] == 0.0:
+                continue
+            if geo[b, G_RANGE] <= along:
+                continue
+            side = _side_of(current, b, geo)
+            if side == 0.0 and abs(rel) > prm[P_EDGE_MIN_MOVE]:
+                side = 1.0 if rel > 0.0 else -1.0
+            offset = prm[P_EDGE_EXIT] + 0.5 * abs(rel)
+        if side == 0.0:
+            continue
+        var = prm[P_EDGE_VAR] + rel * rel / 12.0
+        _update_line(x, p, nx, ny, mx * nx + my * ny + side * offset, var)
+
+
+@numba.njit(cache=True)
 def _cone_bearings(
     ranges: np.ndarray,
     axis_angles: np.ndarray,
@@ -279,19 +458,14 @@ def tracker_step(
     ranges: np.ndarray,
     poses: np.ndarray,
     active: np.ndarray,
-    ray_mounts: np.ndarray,
-    ray_angles: np.ndarray,
-    axis_mounts: np.ndarray,
-    axis_angles: np.ndarray,
+    rays_body: np.ndarray,
+    axes_body: np.ndarray,
     walls: np.ndarray,
     prm: np.ndarray,
     state_x: np.ndarray,
     state_p: np.ndarray,
-    status: np.ndarray,
-    history: np.ndarray,
-    since: np.ndarray,
-    negative: np.ndarray,
-    age: np.ndarray,
+    ints: np.ndarray,
+    memory: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Advance every robot's tracks by one step and return the neighbour table.
 
@@ -299,19 +473,17 @@ def tracker_step(
         ranges: ``(N, B)`` sonar readings.
         poses: ``(N, 3)`` own poses ``(x, y, heading)``.
         active: ``(N,)`` robots that sense this step (the others' tracks are cleared).
-        ray_mounts: ``(B * k, 2)`` body-frame ray origins, transducer-major.
-        ray_angles: ``(B * k,)`` body-frame ray directions.
-        axis_mounts: ``(B, 2)`` transducer positions.
-        axis_angles: ``(B,)`` transducer headings.
+        rays_body: ``(B * k, 3)`` body-frame rays ``(x, y, direction)``, transducer-major.
+        axes_body: ``(B, 3)`` transducer positions and headings ``(x, y, heading)``.
         walls: ``(W, 4)`` known wall segments.
         prm: Packed parameters (``P_*`` indices).
         state_x: ``(N, T, 4)`` track states ``(px, py, vx, vy)``, world frame (in place).
         state_p: ``(N, T, 4, 4)`` covariances (in place).
-        status: ``(N, T)`` ``FREE``, ``TENTATIVE`` or ``CONFIRMED`` (in place).
-        history: ``(N, T)`` paired-step bit mask, newest in bit 0 (in place).
-        since: ``(N, T)`` steps since last paired (in place).
-        negative: ``(N, T)`` consecutive contradicted unpaired steps (in place).
-        age: ``(N, T)`` steps since birth (in place).
+        ints: ``(N, T, NUM_INTS)`` integer track state (``I_*`` columns: status, paired
+            history, steps unpaired, contradicted steps, age, last paired beams), in place.
+        memory: ``(N, M_RANGES + B)`` each robot's own pose and readings of its last step and
+            whether they are valid (``M_*`` columns), in place: the beam-to-beam transits need
+            where each beam was a step ago.
 
     Returns:
         ``(table (N, T, 5), counts (N,))``: confirmed tracks and tentative ones nearer than
@@ -319,8 +491,16 @@ def tracker_step(
     """
     n, beams = ranges.shape
     slots = state_x.shape[1]
-    rays = ray_angles.shape[0]
+    status = ints[:, :, I_STATUS]
+    history = ints[:, :, I_HISTORY]
+    since = ints[:, :, I_SINCE]
+    negative = ints[:, :, I_NEGATIVE]
+    age = ints[:, :, I_AGE]
+    rays = rays_body.shape[0]
     per = rays // beams
+    ray_mounts, ray_angles = rays_body[:, :2], rays_body[:, 2]
+    axis_mounts, axis_angles = axes_body[:, :2], axes_body[:, 2]
+    geo = np.zeros((beams, NUM_GEO))
     dt, range_max = prm[P_DT], prm[P_RANGE_MAX]
     core = prm[P_CORE]
     window = int(prm[P_CONFIRM_WINDOW])
@@ -338,6 +518,11 @@ def tracker_step(
     member = np.zeros(beams, dtype=np.bool_)
     free_echo = np.zeros(beams, dtype=np.bool_)
     paired = np.empty(slots, dtype=np.bool_)
+    masks = np.zeros(slots, dtype=np.int64)
+    wall_gap = np.empty(walls.shape[0])
+    reach = 0.0  # farthest ray origin from the centre of rotation
+    for r in range(rays):
+        reach = max(reach, math.hypot(ray_mounts[r, 0], ray_mounts[r, 1]))
     order = np.empty(slots, dtype=np.int64)
     dist = np.empty(slots)
     ray_c, ray_s = np.cos(ray_angles), np.sin(ray_angles)  # rotated by each heading below
@@ -345,6 +530,7 @@ def tracker_step(
     for i in range(n):
         if not active[i]:
             status[i, :] = FREE
+            memory[i, M_VALID] = 0.0
             continue
         c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
         # ---- map subtraction: the walls' reading of every transducer, echoes nearer than it
@@ -353,6 +539,8 @@ def tracker_step(
             oy[r] = poses[i, 1] + s * ray_mounts[r, 0] + c * ray_mounts[r, 1]
             dx[r] = c * ray_c[r] - s * ray_s[r]
             dy[r] = s * ray_c[r] + c * ray_s[r]
+        for w in range(walls.shape[0]):
+            wall_gap[w] = _wall_distance(poses[i, 0], poses[i, 1], walls[w])
         for b in range(beams):
             # an echo needs every ray's wall return beyond reading + margin: cast each ray only
             # that far and stop at the first wall inside it (most beams see a wall: one ray)
@@ -362,6 +550,8 @@ def tracker_step(
             r = b * per
             while echo[b] and r < (b + 1) * per:
                 for w in range(walls.shape[0]):
+                    if wall_gap[w] > limit + reach:
+                        continue  # no point of it within the limit of any ray origin
                     if ray_segment_hit(ox[r], oy[r], dx[r], dy[r], walls[w], limit) < limit:
                         echo[b] = False
                         break
@@ -381,6 +571,9 @@ def tracker_step(
                 ex[b] += ranges[i, b] * (vx - ux[b])
                 ey[b] += ranges[i, b] * (vy - uy[b])
                 ux[b], uy[b] = vx, vy
+        edges = prm[P_EDGE_VAR] > 0.0
+        if edges:
+            _beam_geometry(ranges[i], poses[i], memory[i], ex, ey, ux, uy, geo)
         # ---- predict; each echo beam joins the track it fits best (Mahalanobis, gated)
         for t in range(slots):
             paired[t] = False
@@ -396,9 +589,7 @@ def tracker_step(
             owner[b] = -1
             if not echo[b]:
                 continue
-            member[:] = False
-            member[b] = True
-            zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], lat, member, prm)
+            zx, zy, r00, r01, r11 = _beam_measurement(ex, ey, ux, uy, ranges[i], lat, b, prm)
             best_d2 = prm[P_GATE_CHI2]
             for t in range(slots):
                 if status[i, t] == FREE:
@@ -421,6 +612,15 @@ def tracker_step(
             paired[t] = True
             zx, zy, r00, r01, r11 = _measurement(ex, ey, ux, uy, ranges[i], lat, member, prm)
             _update_position(state_x[i, t], state_p[i, t], zx, zy, r00, r01, r11)
+        masks[:] = 0
+        for b in range(beams):
+            if owner[b] >= 0:
+                masks[owner[b]] |= 1 << b
+        for t in range(slots):  # transits: beams that joined or left a track since last step
+            previous = ints[i, t, I_BEAMS]
+            if edges and status[i, t] != FREE and previous != masks[t]:
+                _beam_edges(state_x[i, t], state_p[i, t], previous, masks[t], geo, prm)
+            ints[i, t, I_BEAMS] = masks[t]
         # ---- the remaining echoes: clusters of ring-adjacent beams with close echo points,
         # no wider than a footprint, each a candidate new track
         for b in range(beams):
@@ -570,6 +770,10 @@ def tracker_step(
                     state_p[i, t, 1, 0], state_p[i, t, 1, 1] = cr[k, 1], cr[k, 2]
                     state_p[i, t, 2, 2] = state_p[i, t, 3, 3] = prm[P_INIT_SPEED_VAR]
                     history[i, t], since[i, t], negative[i, t], age[i, t] = 1, 0, 0, 0
+                    ints[i, t, I_BEAMS] = 0
+                    for b in range(beams):
+                        if free_echo[b] and cluster_of[b] == k:
+                            ints[i, t, I_BEAMS] |= 1 << b
                     if prm[P_CONFIRM_HITS] <= 1:
                         status[i, t] = CONFIRMED
                     break
@@ -581,6 +785,8 @@ def tracker_step(
             d = math.hypot(state_x[i, t, 0] - poses[i, 0], state_x[i, t, 1] - poses[i, 1])
             if status[i, t] == TENTATIVE and d >= prm[P_NEAR]:
                 continue
+            if since[i, t] > prm[P_REPORT_COAST] and d >= prm[P_REPORT_NEAR]:
+                continue  # kept for re-pairing, not reported: its memory has gone stale
             slot = k
             while slot > 0 and dist[slot - 1] > d:
                 dist[slot] = dist[slot - 1]
@@ -590,6 +796,9 @@ def tracker_step(
             order[slot] = t
             k += 1
         counts[i] = k
+        memory[i, M_X], memory[i, M_Y], memory[i, M_HEADING] = poses[i, 0], poses[i, 1], poses[i, 2]
+        memory[i, M_RANGES : M_RANGES + beams] = ranges[i]
+        memory[i, M_VALID] = 1.0
         for slot in range(k):
             t = order[slot]
             table[i, slot, 0] = state_x[i, t, 0] - poses[i, 0]
