@@ -27,7 +27,7 @@ import numba
 import numpy as np
 
 import corca_env
-from corca_env.geometry import ray_segment_hit, segment_blocked
+from corca_env.geometry import footprint_edges, ray_segment_hit, segment_blocked
 from corca_env.physics.robot import footprint_corners
 from corca_env.policies.team import make_team
 from corca_env.sensors import sonar_tracker_kernels as kernels
@@ -53,15 +53,7 @@ def _ray_hits(
     ``alone (N, R, N)``, whether the ray would hit robot j before any wall if j were alone.
     """
     n, rays = poses.shape[0], mounts.shape[0]
-    boxes = np.empty((n, 4, 4))
-    for j in range(n):
-        c, s = np.cos(poses[j, 2]), np.sin(poses[j, 2])
-        for k in range(4):
-            m = (k + 1) % 4
-            boxes[j, k, 0] = poses[j, 0] + c * corners[k, 0] - s * corners[k, 1]
-            boxes[j, k, 1] = poses[j, 1] + s * corners[k, 0] + c * corners[k, 1]
-            boxes[j, k, 2] = poses[j, 0] + c * corners[m, 0] - s * corners[m, 1]
-            boxes[j, k, 3] = poses[j, 1] + s * corners[m, 0] + c * corners[m, 1]
+    boxes = footprint_edges(poses, corners)
     first = np.full((n, rays), -1, dtype=np.int64)
     alone = np.zeros((n, rays, n), dtype=np.bool_)
     for i in range(n):

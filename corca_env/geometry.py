@@ -68,6 +68,27 @@ def ray_segment_hit(
 
 
 @numba.njit(cache=True)
+def footprint_edges(poses: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """Every robot's footprint edges in the world frame, ``(N, 4, 4)`` rows ``(ax, ay, bx, by)``.
+
+    Args:
+        poses: ``(N, 3)`` rows ``(x, y, heading)``.
+        corners: ``(4, 2)`` footprint corners in the body frame, in order around the box.
+    """
+    n = poses.shape[0]
+    boxes = np.empty((n, 4, 4))
+    for j in range(n):
+        c, s = np.cos(poses[j, 2]), np.sin(poses[j, 2])
+        for k in range(4):
+            m = (k + 1) % 4
+            boxes[j, k, 0] = poses[j, 0] + c * corners[k, 0] - s * corners[k, 1]
+            boxes[j, k, 1] = poses[j, 1] + s * corners[k, 0] + c * corners[k, 1]
+            boxes[j, k, 2] = poses[j, 0] + c * corners[m, 0] - s * corners[m, 1]
+            boxes[j, k, 3] = poses[j, 1] + s * corners[m, 0] + c * corners[m, 1]
+    return boxes
+
+
+@numba.njit(cache=True)
 def cast_ring(
     poses: np.ndarray,
     offsets: np.ndarray,
@@ -101,15 +122,7 @@ def cast_ring(
             a kernel returns costs more to hand back than the cast of a quiet step).
     """
     n, rays = poses.shape[0], mounts.shape[0]
-    boxes = np.empty((n, 4, 4))
-    for j in range(n):  # footprint edges of every robot, world frame
-        c, s = np.cos(poses[j, 2]), np.sin(poses[j, 2])
-        for k in range(4):
-            m = (k + 1) % 4
-            boxes[j, k, 0] = poses[j, 0] + c * corners[k, 0] - s * corners[k, 1]
-            boxes[j, k, 1] = poses[j, 1] + s * corners[k, 0] + c * corners[k, 1]
-            boxes[j, k, 2] = poses[j, 0] + c * corners[m, 0] - s * corners[m, 1]
-            boxes[j, k, 3] = poses[j, 1] + s * corners[m, 0] + c * corners[m, 1]
+    boxes = footprint_edges(poses, corners)
     for i in range(n):
         c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
         for r in range(rays):

@@ -26,7 +26,7 @@ import math
 import numba
 import numpy as np
 
-from corca_env.geometry import ray_segment_hit, segment_blocked
+from corca_env.geometry import footprint_edges, ray_segment_hit, segment_blocked
 
 # counters accumulated by score_step
 NEAR, NEAR_ALL, FOUND, FOUND_ALL, GHOSTS, ROBOT_STEPS = range(6)
@@ -55,15 +55,7 @@ def first_returns(
         footprint: the nearest return of its rays lies on it, before any wall or other robot.
     """
     n = poses.shape[0]
-    boxes = np.empty((n, 4, 4))
-    for j in range(n):
-        c, s = math.cos(poses[j, 2]), math.sin(poses[j, 2])
-        for k in range(4):
-            m = (k + 1) % 4
-            boxes[j, k, 0] = poses[j, 0] + c * corners[k, 0] - s * corners[k, 1]
-            boxes[j, k, 1] = poses[j, 1] + s * corners[k, 0] + c * corners[k, 1]
-            boxes[j, k, 2] = poses[j, 0] + c * corners[m, 0] - s * corners[m, 1]
-            boxes[j, k, 3] = poses[j, 1] + s * corners[m, 0] + c * corners[m, 1]
+    boxes = footprint_edges(poses, corners)
     seen = np.zeros((n, n), dtype=np.bool_)
     for i in range(n):
         c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
