@@ -461,8 +461,11 @@ class EnvConfig:
         observation: Flat RL observation layout.
         reward: Reward-term weights.
         monitor: Deadlock-monitor thresholds.
-        finish_mode: ``park`` (arrived robots stay as obstacles; all agents end together),
-            ``remove`` (per-agent termination) or ``roam`` (next waypoint on arrival).
+        finish_mode: ``park`` (arrived robots stay as obstacles, frozen; all agents end
+            together), ``hold`` (as ``park``, but an arrived robot keeps being driven by its
+            policy towards its goal, so it can give way and return, as an RVO2 agent at its
+            goal does; it counts as arrived once), ``remove`` (per-agent termination) or
+            ``roam`` (next waypoint on arrival).
         goal_tolerance_m: A robot whose centre is this close to its goal has arrived.
         duration_s: Episode length before truncation; ``None`` takes the scenario's.
         max_cycles: Truncate after this many control steps instead (PettingZoo's convention);
@@ -486,10 +489,10 @@ class EnvConfig:
 
     def __post_init__(self) -> None:
         require(
-            self.finish_mode in ("park", "remove", "roam"),
+            self.finish_mode in ("park", "hold", "remove", "roam"),
             "finish_mode",
             self.finish_mode,
-            "'park', 'remove' or 'roam'",
+            "'park', 'hold', 'remove' or 'roam'",
         )
         require(self.goal_tolerance_m > 0, "goal_tolerance_m", self.goal_tolerance_m, "> 0")
         if self.duration_s is not None:

@@ -85,6 +85,7 @@ class Episode:
         self.footprint_body = np.array([c[:, 0].min(), c[:, 0].max(), c[:, 1].min(), c[:, 1].max()])
         self.sensors = sensor_suite(config, self.num_robots)
         self._finish_code = FINISH_CODES[config.finish_mode]
+        self._frozen_on_arrival = config.finish_mode != "hold"
         self._rewards = RewardTable(config.reward)
         self._master_rng: np.random.Generator | None = None
         self.live = np.zeros(self.num_robots, dtype=bool)
@@ -171,12 +172,18 @@ class Episode:
         """One control step from ``(N, 2)`` normalized commands (rows of robots not live ignored).
 
         Physics first, then arrivals and goals, metrics, sensing, rewards and the end flags;
-        robots that end this step are no longer :attr:`live` afterwards.
+        robots that end this step are no longer :attr:`live` afterwards. Parked robots' commands
+        are zeroed (they stand still) except under ``finish_mode: hold``, where an arrived
+        robot keeps acting on its own observation (its goal stays its goal, it is not counted
+        again, and the metrics treat it as finished).
         """
         acted = self.live.copy()
         self.live_changed = False
         schedule = self.schedule
-        commands[schedule.parked | ~self.active] = 0.0
+        if self._frozen_on_arrival:
+            commands[schedule.parked | ~self.active] = 0.0
+        else:  # ``hold``: an arrived robot stays under its policy's command
+            commands[~self.active] = 0.0
         events = self.world.step(commands)
         self._snapshot()
         contacts = np.zeros(self.num_robots, dtype=np.int64)

@@ -122,8 +122,8 @@ def clearance_deficit(sonar_m: np.ndarray, in_play: np.ndarray, clearance_m: flo
     return out
 
 
-FINISH_CODES = {"park": 0, "remove": 1, "roam": 2}
-"""``finish_mode`` as the integer that :func:`step_outcome` takes."""
+FINISH_CODES = {"park": 0, "hold": 0, "remove": 1, "roam": 2}
+"""``finish_mode`` as the integer that :func:`step_outcome` takes (``hold`` ends as ``park``)."""
 
 
 @numba.njit(cache=True)
