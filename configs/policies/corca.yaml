@@ -27,6 +27,7 @@ rules:                        # each rule can be switched off alone
   turn_guard: true            # diff: no turn that sweeps the own footprint into a neighbour's disc;
                               # move along the own axis instead
   brake_guard: true           # diff: along the heading no faster than can stop short of a neighbour's disc
+  passage_priority: true      # who comes out of a doorway goes first; who waits clears the mouth
 
 thresholds:
   yield_share: 0.8            # share in a conflict one gives way in (0.5 otherwise; never below)

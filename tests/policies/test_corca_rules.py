@@ -354,3 +354,43 @@ def test_the_lane_change_steepens_only_where_the_slight_angle_would_not_clear_th
         view(np.array([[0.01, 0.5]]), direction=direction, combined=combined), passing, 1.0, C
     )
     assert beside == pytest.approx(math.pi / 2, abs=0.02)  # never more than square to the path
+
+
+def _narrow(gaps: np.ndarray, width_m: float) -> np.ndarray:
+    return gaps[gaps[:, 2] < width_m]
+
+
+ROOM = [[-5, -3, 5, -3], [5, -3, 5, 3], [5, 3, -5, 3], [-5, 3, -5, -3]]
+DOOR = np.array([*ROOM, [0, -3, 0, -0.6], [0, 0.6, 0, 3]], dtype=float)
+
+
+def test_a_doorway_is_a_passage_and_a_closed_corridor_end_is_not() -> None:
+    from corca_env.policies.corca.rules.passage import passages
+
+    narrow = _narrow(passages(DOOR), 2.09)
+    assert len(narrow) > 0
+    np.testing.assert_allclose(narrow[:, :2], 0.0, atol=1e-12)  # the 1.2 m gap, both ends seen
+    np.testing.assert_allclose(narrow[:, 2], 1.2)
+    corridor_box = np.array([[-5, -1, 5, -1], [5, -1, 5, 1], [5, 1, -5, 1], [-5, 1, -5, -1]])
+    assert len(_narrow(passages(corridor_box.astype(float)), 2.09)) == 0  # its ends are closed
+
+
+def test_a_robot_coming_out_of_a_doorway_has_priority_over_one_waiting_outside() -> None:
+    from corca_env.policies.corca.rules.passage import coming_out, give_way, passages, waits
+
+    gaps = passages(DOOR)
+    me = np.array([-1.6, 0.2])  # outside, heading for the door
+    rel, vel, combined = np.array([[0.0, 0.0]]) - me, np.array([[-0.5, 0.0]]), np.array([1.05])
+    nb = view(rel, position=me, neighbor_vel=vel, combined=combined)
+    first = coming_out(nb, gaps, C)
+    assert first.tolist() == [True]
+    shares = np.full(1, 0.5)
+    give_way(shares, first)
+    assert shares.tolist() == [1.0] and waits(nb, first)  # all of the avoidance, and it waits
+    going_in = view(rel, position=me, neighbor_vel=-vel, combined=combined)
+    assert not coming_out(going_in, gaps, C).any()  # moving away from me: no priority
+    both_at = view(np.array([[0.5, 0.0]]), position=np.array([-0.3, 0.0]), neighbor_vel=vel,
+                   combined=combined)  # fmt: skip
+    assert not coming_out(both_at, gaps, C).any()  # I am at the passage too: ORCA as usual
+    wide = view(rel, position=me, neighbor_vel=vel, combined=np.array([0.55]))
+    assert not coming_out(wide, gaps, C).any()  # small robots pass abreast: no passage

@@ -3,9 +3,10 @@
 Each row is one robot and is computed from that row's own state, goal and perceived neighbours
 alone (plus its own :class:`~.rules.base.RuleState`), so the team kernel is exactly ``n``
 decentralized controllers. Per robot and step: classify the neighbours, set the shares (right
-priority, overtaking), shape the preferred velocity (keep-left lane, overtaking lane change,
-left turn) unless it is backing away (deadlock recovery), solve ORCA with those shares
-(squeeze), then advance deadlock recovery.
+priority, overtaking, passage priority), shape the preferred velocity (keep-left lane,
+overtaking lane change, left turn) unless it is backing away (deadlock recovery) or waits for a
+robot coming out of a passage, solve ORCA with those shares (squeeze), then advance deadlock
+recovery.
 """
 
 from __future__ import annotations
@@ -16,7 +17,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from corca_env.policies.corca.rules import keep_left, left_turn, overtaking, recovery, squeeze
+from corca_env.policies.corca.rules import (
+    keep_left,
+    left_turn,
+    overtaking,
+    passage,
+    recovery,
+    squeeze,
+)
 from corca_env.policies.corca.rules import right_priority as right
 from corca_env.policies.corca.rules.base import (
     RECIPROCAL_SHARE,
@@ -116,7 +124,7 @@ def plan_preferences(
     team: Team,
     neighbors: np.ndarray,
     counts: np.ndarray,
-    walls: np.ndarray,
+    world: World,
     dt: float,
     time_horizon: float,
     on: RuleFlags,
@@ -129,7 +137,7 @@ def plan_preferences(
         team: The robots' inputs.
         neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
         counts: ``(n,)`` valid neighbour rows.
-        walls: ``(m, 4)`` known wall segments ``(ax, ay, bx, by)``.
+        world: The known walls (segments and their passages).
         dt: Control step, seconds (advances the yield clock).
         time_horizon: ORCA's agent time horizon (the conflict test's).
         on: Rule switches.
@@ -140,6 +148,7 @@ def plan_preferences(
         ``(prefs (n, 2), shares (n, K), directions (n, 2))``.
     """
     n, width = neighbors.shape[0], neighbors.shape[1]
+    walls = world.segments
     prefs = np.empty((n, 2))
     shares = np.full((n, width), 0.5)
     directions = np.empty((n, 2))
@@ -162,8 +171,14 @@ def plan_preferences(
             pref_speed = math.hypot(team.pref0s[i, 0], team.pref0s[i, 1])
             overtaken_by = overtaking.overtakers(nb, pref_speed, c)
         shares[i, :m] = responsibilities(rel, overtaken_by, on, c)
+        coming_out = np.zeros(m, dtype=np.bool_)
+        if on.passage_priority:
+            coming_out = passage.coming_out(nb, world.passages, c)
+            passage.give_way(shares[i, :m], coming_out)
         if state.yield_s[i] > 0.0:
             prefs[i] = recovery.back_away(state, i, team.max_speeds[i], dt, c)
+        elif on.passage_priority and passage.waits(nb, coming_out):
+            prefs[i] = np.zeros(2)
         else:
             prefs[i] = shape_preference(
                 team.pref0s[i], goal, state.lane_starts[i], nb, overtaken_by, walls,
@@ -206,7 +221,7 @@ def corca_velocities(
     neighbors = neighbors.copy()
     neighbors[:, :, 4] += c.robot_clearance_m
     prefs, shares, directions = plan_preferences(
-        team, neighbors, counts, world.segments, dt, orca.time_horizon, on, c, state
+        team, neighbors, counts, world, dt, orca.time_horizon, on, c, state
     )
     new = np.empty((team.positions.shape[0], 2))
     for i in range(team.positions.shape[0]):

@@ -35,6 +35,9 @@ class RuleSwitches:
         brake_guard: On ``diff``, drive along the heading no faster than lets the robot stop,
             at its acceleration bound, before its footprint reaches a neighbour's disc
             (:mod:`.rules.close_quarters`).
+        passage_priority: A robot coming out of a narrow passage (a doorway) goes first; one
+            that is not near it takes the whole avoidance for it and waits while its way leads
+            at it (:mod:`.rules.passage`).
     """
 
     right_priority: bool = True
@@ -45,6 +48,7 @@ class RuleSwitches:
     squeeze: bool = True
     turn_guard: bool = True
     brake_guard: bool = True
+    passage_priority: bool = True
 
 
 @dataclass(frozen=True)

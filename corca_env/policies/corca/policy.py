@@ -18,6 +18,7 @@ from corca_env.policies.corca.rules.base import (
     fresh_state,
 )
 from corca_env.policies.corca.rules.close_quarters import Motion, guard_close_quarters
+from corca_env.policies.corca.rules.passage import passages
 from corca_env.policies.corca.rules.squeeze import squeeze_margins
 from corca_env.policies.drive import velocities_to_actions
 from corca_env.policies.orca.lines import WallCache
@@ -48,12 +49,15 @@ class CorcaController:
             float(o.time_horizon_obst),
         )  # fmt: skip
         self._walls = WallCache()
+        self._gaps_of: np.ndarray | None = None
+        self._gaps = np.zeros((0, 3))
         self.state = fresh_state(0)
 
     def reset(self, count: int) -> None:
         """Fresh rule state for ``count`` robots (C-ORCA draws no random numbers)."""
         self.state = fresh_state(count)
         self._walls.clear()
+        self._gaps_of = None
 
     def velocities(self, batch: ObservationBatch, rows: np.ndarray | None = None) -> np.ndarray:
         """New world-frame velocities ``(n, 2)`` (before drive tracking), row ``i`` for robot ``i``.
@@ -85,7 +89,7 @@ class CorcaController:
             batch.positions_world, batch.velocities_world, batch.goals_world, batch.headings_rad,
             batch.at_goal, pref0s, max_speeds, radii, squeeze_radii, squeeze_cuts,
         )  # fmt: skip
-        world = World(segments, obstacles.vertices, obstacles.links)
+        world = World(segments, obstacles.vertices, obstacles.links, self._passages(segments))
         new = corca_velocities(
             team, batch.neighbors, batch.neighbor_counts, world, self._orca, dt_s, self._flags,
             self._constants, state,
@@ -94,6 +98,13 @@ class CorcaController:
             for whole, part in zip(self.state, state, strict=True):
                 whole[rows] = part
         return np.asarray(new)
+
+    def _passages(self, segments: np.ndarray) -> np.ndarray:
+        """The gaps of the known walls (:func:`~.rules.passage.passages`), once per map."""
+        if self._gaps_of is None or not np.array_equal(segments, self._gaps_of):
+            self._gaps = passages(segments)
+            self._gaps_of = segments
+        return self._gaps
 
     def act(self, batch: ObservationBatch, rows: np.ndarray | None = None) -> np.ndarray:
         """Normalized actions ``(n, 2)``: :meth:`velocities`, tracked, guarded on ``diff``."""

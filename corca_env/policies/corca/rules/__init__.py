@@ -1,8 +1,9 @@
 """The C-ORCA rules, one module per rule switch, and what they share (:mod:`.base`).
 
 :mod:`.right_priority`, :mod:`.keep_left`, :mod:`.overtaking`, :mod:`.left_turn`,
-:mod:`.recovery` (deadlock recovery), :mod:`.squeeze` and :mod:`.close_quarters` (the turn and
-brake guards) each hold one rule of :class:`~corca_env.policies.corca.params.RuleSwitches`;
+:mod:`.recovery` (deadlock recovery), :mod:`.squeeze`, :mod:`.close_quarters` (the turn and
+brake guards) and :mod:`.passage` (passage priority) each hold one rule of
+:class:`~corca_env.policies.corca.params.RuleSwitches`;
 :mod:`corca_env.policies.corca.kernel` composes them into the team step.
 """
 

@@ -140,17 +140,20 @@ class Neighborhood(NamedTuple):
 
 
 class World(NamedTuple):
-    """The known walls, as segments (for the rules) and as ORCA's obstacle set.
+    """The known walls, as segments (for the rules), as ORCA's obstacle set and their gaps.
 
     Attributes:
         segments: ``(m, 4)`` wall segments ``(ax, ay, bx, by)``.
         vertices: Obstacle vertices (:class:`~corca_env.policies.orca.lines.ObstacleSet`).
         links: Obstacle links, same.
+        passages: ``(p, 3)`` the open gaps between wall ends and walls, ``(x, y, width)``
+            (:func:`~corca_env.policies.corca.rules.passage.passages`).
     """
 
     segments: np.ndarray
     vertices: np.ndarray
     links: np.ndarray
+    passages: np.ndarray
 
 
 class OrcaSettings(NamedTuple):
@@ -195,6 +198,7 @@ class RuleFlags(NamedTuple):
     squeeze: bool
     turn_guard: bool
     brake_guard: bool
+    passage_priority: bool
 
 
 def constants(th: RuleThresholds) -> RuleConstants:
@@ -239,6 +243,7 @@ def flags(switches: RuleSwitches) -> RuleFlags:
         squeeze=switches.squeeze,
         turn_guard=switches.turn_guard,
         brake_guard=switches.brake_guard,
+        passage_priority=switches.passage_priority,
     )
 
 
