@@ -1,12 +1,13 @@
 """C-ORCA against ORCA on the same seeds, and an ablation with each rule switched off in turn.
 
 Usage: ``python benchmarks/corca_study.py [--seeds 50] [--ablation-seeds 10] [--workers 2]
-[--drive diff] [--noisy] [--straight]``. Every episode is
+[--drive diff] [--noisy] [--straight] [--finish-mode park]``. Every episode is
 :func:`corca_env.evaluation.rollout.run_episode` of one registered scenario with policy ``orca``
 or ``corca`` (default env: ``diff`` drive, exact perception; ``--noisy`` adds 0.02 m / 0.02 m/s
-perception noise; ``--straight`` switches route guidance off for both). Tables: per scenario the sum
-of deadlocks and robot-robot contacts, the mean success rate and mean speed over the seeds, and
-C-ORCA's speed over ORCA's; then the ablation (deadlocks / mean success per variant).
+perception noise; ``--straight`` switches route guidance off for both; ``--finish-mode hold``
+keeps arrived robots under their policy, see ``EnvConfig.finish_mode``). Tables: per scenario
+the sum of deadlocks and robot-robot contacts, the mean success rate and mean speed over the
+seeds, and C-ORCA's speed over ORCA's; then the ablation (deadlocks / mean success per variant).
 """
 
 from __future__ import annotations
@@ -134,9 +135,12 @@ def main() -> None:
     parser.add_argument(
         "--straight", action="store_true", help="both policies without route guidance"
     )
+    parser.add_argument(
+        "--finish-mode", choices=("park", "hold"), default="park", help="what arrived robots do"
+    )
     args = parser.parse_args()
     orca = {"route_around_walls": False} if args.straight else {}
-    env: dict[str, Any] = {"robot": {"drive": args.drive}}
+    env: dict[str, Any] = {"robot": {"drive": args.drive}, "finish_mode": args.finish_mode}
     if args.noisy:
         env["perception"] = NOISE
     ablation = [label for label in variants() if label not in ("orca",)]
@@ -148,7 +152,8 @@ def main() -> None:
     stats = aggregate(results)
     noise = "noisy" if args.noisy else "exact"
     route = ", no route guidance" if args.straight else ""
-    print(f"drive={args.drive}, perception={noise}{route}, seeds 0..{args.seeds - 1}")
+    finish = f", finish_mode={args.finish_mode}"
+    print(f"drive={args.drive}, perception={noise}{route}{finish}, seeds 0..{args.seeds - 1}")
     print(main_table(stats))
     if args.ablation_seeds:
         print(f"\nablation, seeds 0..{args.ablation_seeds - 1} (orca, corca: first seeds of above)")
