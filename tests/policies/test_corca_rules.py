@@ -394,3 +394,22 @@ def test_a_robot_coming_out_of_a_doorway_has_priority_over_one_waiting_outside()
     assert not coming_out(both_at, gaps, C).any()  # I am at the passage too: ORCA as usual
     wide = view(rel, position=me, neighbor_vel=vel, combined=np.array([0.55]))
     assert not coming_out(wide, gaps, C).any()  # small robots pass abreast: no passage
+
+
+def test_passage_priority_changes_nothing_on_a_map_without_a_passage() -> None:
+    import corca_env
+    from corca_env.policies.team import make_team, policy_seeds
+
+    def actions(on: bool) -> list[bytes]:
+        env = corca_env.parallel_env("corridor_headon")
+        env.reset(seed=4)
+        team = make_team("corca", rules={"passage_priority": on})
+        team.reset(dict(zip(env.agents, policy_seeds(4, len(env.agents)), strict=True)))
+        out = []
+        for _ in range(150):
+            act = team.act_batch(env.observation_batch())
+            out.append(act.tobytes())
+            env.step_array(act)
+        return out
+
+    assert actions(True) == actions(False)

@@ -7,11 +7,12 @@ drawn to the gap, closes in on it. The road rule for a narrow place is that traf
 goes first. A *passage* is a gap between a wall end and another wall narrower than two robots
 abreast, twice the pair's combined radius (on ``diff`` 2 x (0.558 + 0.488) = 2.09 m), that is
 open (its middle is not on a wall: the closed end of a corridor is no passage)
-(:func:`passages`). A robot near a passage (its centre closer than the combined radius)
-that moves towards this robot, which is not near it itself, has priority: this robot takes the
-whole avoidance for it, and while its own way leads at that robot it waits (preferred velocity
-zero; ORCA still moves it out of the way). No threshold is tuned; everything is read from the own
-observation: the known walls and the perceived neighbours' positions and velocities.
+(:func:`passages`). A robot near a passage (the passage's middle closer than the combined
+radius) that moves towards this robot, which is not near it itself, has priority: this robot
+takes the whole avoidance for it, and while its own way leads at that robot it waits (preferred
+velocity zero; ORCA still moves it out of the way). No threshold is tuned; everything is read
+from the own observation: the known walls and the perceived neighbours' positions and
+velocities.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ def _closest(px: float, py: float, wall: np.ndarray) -> tuple[float, float]:
 
 @njit(cache=True)
 def _on_wall(x: float, y: float, walls: np.ndarray) -> bool:
+    """Whether ``(x, y)`` lies on one of ``walls`` (within :data:`ON_WALL_M`)."""
     for w in range(walls.shape[0]):
         qx, qy = _closest(x, y, walls[w])
         if math.hypot(qx - x, qy - y) < ON_WALL_M:
