@@ -85,6 +85,7 @@ class Episode:
         self.footprint_body = np.array([c[:, 0].min(), c[:, 0].max(), c[:, 1].min(), c[:, 1].max()])
         self.sensors = sensor_suite(config, self.num_robots)
         self._finish_code = FINISH_CODES[config.finish_mode]
+        self._frozen_on_arrival = config.finish_mode != "hold"
         self._rewards = RewardTable(config.reward)
         self._master_rng: np.random.Generator | None = None
         self._held: np.ndarray | None = None
@@ -174,12 +175,15 @@ class Episode:
         """One control step from ``(N, 2)`` normalized commands (rows of robots not live ignored).
 
         Physics first, then arrivals and goals, metrics, sensing, rewards and the end flags;
-        robots that end this step are no longer :attr:`live` afterwards.
+        robots that end this step are no longer :attr:`live` afterwards. Parked robots' commands
+        are zeroed (they stand still) except under ``finish_mode: hold``, where an arrived
+        robot keeps acting on its own observation (its goal stays its goal, it is not counted
+        again, and the metrics treat it as finished).
         """
         acted = self.live.copy()
         self.live_changed = False
         schedule = self.schedule
-        if self._held is not None:
+        if self._held is not None:  # parked (except under ``hold``) or out of play
             commands[self._held] = 0.0
         events = self.world.step(commands)
         self._snapshot()
@@ -257,14 +261,16 @@ class Episode:
         )
 
     def _hold(self) -> None:
-        """Note the robots in play (active, not parked) and those whose commands are zeroed.
+        """Note the robots in play and those whose commands are zeroed.
 
-        Both change only on arrivals and removals, so they are kept, not recomputed each step
-        (``_held`` is ``None`` while every robot is in play).
+        In play: active and not parked. Zeroed: out of play, or parked unless the finish mode
+        is ``hold`` (``_held`` is ``None`` when none is). Both change only on arrivals and
+        removals, so they are kept, not recomputed each step.
         """
-        held = self.schedule.parked | ~self.active
+        in_play = self.active & ~self.schedule.parked
+        held = ~in_play if self._frozen_on_arrival else ~self.active
         self._held = held if held.any() else None
-        self._in_play = ~held
+        self._in_play = in_play
         self._in_play.flags.writeable = False
 
     @property
