@@ -249,3 +249,27 @@ def corca_velocities(
         )  # fmt: skip
         recovery.advance_recovery(progress, neighbors, counts, world.segments, dt, c, state)
     return new
+
+
+@njit(cache=True)
+def corca_velocities_from_tuples(
+    team: tuple[np.ndarray, ...],
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    world: tuple[np.ndarray, ...],
+    orca: tuple[float, int, float, float],
+    dt: float,
+    on: tuple[bool, ...],
+    c: tuple[float, ...],
+    state: tuple[np.ndarray, ...],
+) -> np.ndarray:
+    """:func:`corca_velocities` with each named tuple passed as a plain one, in field order.
+
+    numba types a named-tuple argument in Python, several microseconds per tuple and call; a
+    plain tuple is typed in C. The named tuples are rebuilt here, inside the compiled code,
+    where that costs nothing; the state arrays are the caller's, updated in place.
+    """
+    return corca_velocities(
+        Team(*team), neighbors, counts, World(*world), OrcaSettings(*orca), dt, RuleFlags(*on),
+        RuleConstants(*c), RuleState(*state),
+    )  # fmt: skip

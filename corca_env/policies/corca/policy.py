@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from corca_env.data_types import ObservationBatch, RobotObservation
-from corca_env.policies.corca.kernel import Team, corca_velocities
+from corca_env.policies.corca.kernel import Team, corca_velocities_from_tuples
 from corca_env.policies.corca.params import CorcaParams
 from corca_env.policies.corca.rules.base import (
     OrcaSettings,
@@ -48,6 +48,13 @@ class CorcaController:
             float(o.neighbor_dist), int(o.max_neighbors), float(o.time_horizon),
             float(o.time_horizon_obst),
         )  # fmt: skip
+        # the kernel takes the fixed settings as plain tuples (see corca_velocities_from_tuples)
+        self._orca_plain = (
+            self._orca.neighbor_dist, self._orca.max_neighbors, self._orca.time_horizon,
+            self._orca.time_horizon_obst,
+        )  # fmt: skip
+        self._flags_plain = tuple(self._flags)
+        self._constants_plain = tuple(self._constants)
         self._walls = WallCache()
         self._gaps_of: np.ndarray | None = None
         self._gaps = np.zeros((0, 3))
@@ -90,9 +97,9 @@ class CorcaController:
             batch.at_goal, pref0s, max_speeds, radii, squeeze_radii, squeeze_cuts,
         )  # fmt: skip
         world = World(segments, obstacles.vertices, obstacles.links, self._passages(segments))
-        new = corca_velocities(
-            team, batch.neighbors, batch.neighbor_counts, world, self._orca, dt_s, self._flags,
-            self._constants, state,
+        new = corca_velocities_from_tuples(
+            tuple(team), batch.neighbors, batch.neighbor_counts, tuple(world), self._orca_plain,
+            dt_s, self._flags_plain, self._constants_plain, tuple(state),
         )  # fmt: skip
         if rows is not None:
             for whole, part in zip(self.state, state, strict=True):

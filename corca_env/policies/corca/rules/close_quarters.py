@@ -223,8 +223,34 @@ def guard_close_quarters(
     The turn guard first (it may replace a turn by a move along the axis), then the brake guard
     (which caps that move too). Arguments as in :func:`guard_turns`.
     """
+    plain = tuple(motion)  # a plain tuple: numba types a named one several times slower
     if rules.turn_guard:
-        actions = guard_turns(actions, velocities, motion, neighbors, counts, dt)
+        actions = _guard_turns(actions, velocities, plain, neighbors, counts, dt)
     if rules.brake_guard:
-        actions = guard_brakes(actions, motion, neighbors, counts, dt)
+        actions = _guard_brakes(actions, plain, neighbors, counts, dt)
     return actions
+
+
+@njit(cache=True)
+def _guard_turns(
+    actions: np.ndarray,
+    velocities: np.ndarray,
+    motion: tuple[np.ndarray, ...],
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    dt: float,
+) -> np.ndarray:
+    """:func:`guard_turns` with ``motion`` as a plain tuple in :class:`Motion` order."""
+    return guard_turns(actions, velocities, Motion(*motion), neighbors, counts, dt)
+
+
+@njit(cache=True)
+def _guard_brakes(
+    actions: np.ndarray,
+    motion: tuple[np.ndarray, ...],
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    dt: float,
+) -> np.ndarray:
+    """:func:`guard_brakes` with ``motion`` as a plain tuple in :class:`Motion` order."""
+    return guard_brakes(actions, Motion(*motion), neighbors, counts, dt)
