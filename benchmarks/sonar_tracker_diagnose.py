@@ -27,7 +27,7 @@ import numba
 import numpy as np
 
 import corca_env
-from corca_env.geometry import footprint_edges, ray_segment_hit, segment_blocked
+from corca_env.geometry import footprint_edges, ray_segment_hit, segment_blocked, world_ray
 from corca_env.physics.robot import footprint_corners
 from corca_env.policies.team import make_team
 from corca_env.sensors import sonar_tracker_kernels as kernels
@@ -59,9 +59,7 @@ def _ray_hits(
     for i in range(n):
         c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
         for r in range(rays):
-            ox = poses[i, 0] + c * mounts[r, 0] - s * mounts[r, 1]
-            oy = poses[i, 1] + s * mounts[r, 0] + c * mounts[r, 1]
-            dx, dy = np.cos(poses[i, 2] + angles[r]), np.sin(poses[i, 2] + angles[r])
+            ox, oy, dx, dy = world_ray(poses[i], c, s, mounts[r, 0], mounts[r, 1], angles[r])
             wall = 5.0
             for w in range(walls.shape[0]):
                 wall = ray_segment_hit(ox, oy, dx, dy, walls[w], wall)

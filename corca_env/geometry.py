@@ -89,6 +89,23 @@ def footprint_edges(poses: np.ndarray, corners: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def world_ray(
+    pose: np.ndarray, c: float, s: float, mount_x: float, mount_y: float, angle: float
+) -> tuple[float, float, float, float]:
+    """A body-frame ray ``(mount, angle)`` of a robot at ``pose`` in the world frame.
+
+    ``c, s`` are the cosine and sine of the robot's heading, computed once per robot by the
+    caller (every ray of the ring shares them).
+
+    Returns:
+        ``(ox, oy, dx, dy)``: the origin and the unit direction.
+    """
+    ox = pose[0] + c * mount_x - s * mount_y
+    oy = pose[1] + s * mount_x + c * mount_y
+    return ox, oy, np.cos(pose[2] + angle), np.sin(pose[2] + angle)
+
+
+@numba.njit(cache=True)
 def cast_ring(
     poses: np.ndarray,
     offsets: np.ndarray,
@@ -126,9 +143,7 @@ def cast_ring(
     for i in range(n):
         c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
         for r in range(rays):
-            ox = poses[i, 0] + c * mounts[r, 0] - s * mounts[r, 1]
-            oy = poses[i, 1] + s * mounts[r, 0] + c * mounts[r, 1]
-            dx, dy = np.cos(poses[i, 2] + angles[r]), np.sin(poses[i, 2] + angles[r])
+            ox, oy, dx, dy = world_ray(poses[i], c, s, mounts[r, 0], mounts[r, 1], angles[r])
             best = max_range
             for w in range(walls.shape[0]):
                 best = ray_segment_hit(ox, oy, dx, dy, walls[w], best)

@@ -26,7 +26,7 @@ import math
 import numba
 import numpy as np
 
-from corca_env.geometry import footprint_edges, ray_segment_hit, segment_blocked
+from corca_env.geometry import footprint_edges, ray_segment_hit, segment_blocked, world_ray
 
 # counters accumulated by score_step
 NEAR, NEAR_ALL, FOUND, FOUND_ALL, GHOSTS, ROBOT_STEPS = range(6)
@@ -63,12 +63,8 @@ def first_returns(
         for r in range(rays_body.shape[0]):
             if r % per == 0:
                 best, hit = math.inf, -1  # a new transducer
-            ox = poses[i, 0] + c * rays_body[r, 0] - s * rays_body[r, 1]
-            oy = poses[i, 1] + s * rays_body[r, 0] + c * rays_body[r, 1]
-            dx, dy = (
-                math.cos(poses[i, 2] + rays_body[r, 2]),
-                math.sin(poses[i, 2] + rays_body[r, 2]),
-            )
+            mx, my, angle = rays_body[r, 0], rays_body[r, 1], rays_body[r, 2]
+            ox, oy, dx, dy = world_ray(poses[i], c, s, mx, my, angle)
             wall = best
             for w in range(walls.shape[0]):
                 wall = ray_segment_hit(ox, oy, dx, dy, walls[w], wall)
