@@ -30,9 +30,11 @@ policies:
   - {name: orca, label: ORCA}
   - {name: goal_seek}
 episodes: 3
-duration_s: 6.0
+duration_s: 30.0
 video_s: 0.0
 """
+# 300 steps an episode: long enough that the resume test can kill the run between episodes
+# (at 6 s a whole episode took about as long as its poll of the output folder).
 WALL_KEYS = {"wall_time_s"}
 
 
@@ -95,7 +97,7 @@ def test_a_killed_ray_run_resumes_to_the_same_summary(tmp_path: Path, process_ru
     deadline = time.monotonic() + 240
     while len(list(out.glob("episodes/*/*.json"))) < 2 and time.monotonic() < deadline:
         assert process.poll() is None, "the run ended before it could be killed"
-        time.sleep(0.05)
+        time.sleep(0.01)
     os.killpg(process.pid, signal.SIGKILL)
     process.wait(timeout=60)
     finished = len(list(out.glob("episodes/*/*.json")))
