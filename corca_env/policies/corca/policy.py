@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -23,6 +24,14 @@ from corca_env.policies.corca.rules.squeeze import squeeze_margins
 from corca_env.policies.drive import velocities_to_actions
 from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.policy import planning_radius, seek_velocities
+
+Margins = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""ORCA radii, squeeze radii and squeeze cuts, one row per robot."""
+
+
+def _same(key: tuple[Any, ...], other: tuple[Any, ...]) -> bool:
+    """Whether two margin keys hold the same arrays (identity) and equal drive and step."""
+    return key[0] is other[0] and key[1] is other[1] and key[2:] == other[2:]
 
 
 class CorcaController:
@@ -58,6 +67,9 @@ class CorcaController:
         self._walls = WallCache()
         self._gaps_of: np.ndarray | None = None
         self._gaps = np.zeros((0, 3))
+        self._margins_of: tuple[tuple[Any, ...], Margins] | None = None
+        self._segments_of: np.ndarray | None = None
+        self._segment_rows = np.zeros((0, 4))
         self.state = fresh_state(0)
 
     def reset(self, count: int) -> None:
@@ -65,6 +77,8 @@ class CorcaController:
         self.state = fresh_state(count)
         self._walls.clear()
         self._gaps_of = None
+        self._margins_of = None
+        self._segments_of = None
 
     def velocities(self, batch: ObservationBatch, rows: np.ndarray | None = None) -> np.ndarray:
         """New world-frame velocities ``(n, 2)`` (before drive tracking), row ``i`` for robot ``i``.
@@ -81,17 +95,14 @@ class CorcaController:
         o = self.params.orca
         n = len(batch.agents)
         max_speeds = batch.max_speeds_mps if o.max_speed is None else np.full(n, o.max_speed)
-        drive, dt_s = batch.drive, batch.dt_s
-        radii = planning_radius(o, batch.radii_m, max_speeds, drive, dt_s)
-        squeeze_radii, squeeze_cuts = squeeze_margins(
-            self.params, batch.radii_m, max_speeds, drive, dt_s
-        )
+        dt_s = batch.dt_s
+        radii, squeeze_radii, squeeze_cuts = self._margins(batch, max_speeds)
         pref0s = seek_velocities(
             o, batch.positions_world, batch.goals_world, max_speeds, radii, batch.radii_m,
             batch.walls, batch.walls_near,
         )  # fmt: skip
         obstacles = self._walls.get(batch.walls)
-        segments = np.ascontiguousarray(batch.walls, dtype=np.float64).reshape(-1, 4)
+        segments = self._segments(batch.walls)
         team = Team(
             batch.positions_world, batch.velocities_world, batch.goals_world, batch.headings_rad,
             batch.at_goal, pref0s, max_speeds, radii, squeeze_radii, squeeze_cuts,
@@ -106,9 +117,38 @@ class CorcaController:
                 whole[rows] = part
         return np.asarray(new)
 
+    def _margins(self, batch: ObservationBatch, max_speeds: np.ndarray) -> Margins:
+        """ORCA radii, squeeze radii and squeeze cuts of the batch's robots.
+
+        They depend only on the robots' fixed facts; a team's batches share those as the same
+        read-only arrays every step, so the margins are kept while those arrays are.
+        """
+        key = (batch.radii_m, max_speeds, batch.drive, batch.dt_s)  # holds the arrays alive
+        fixed = not (batch.radii_m.flags.writeable or max_speeds.flags.writeable)
+        cached = self._margins_of
+        if fixed and cached is not None and _same(key, cached[0]):
+            return cached[1]
+        o = self.params.orca
+        radii = planning_radius(o, batch.radii_m, max_speeds, batch.drive, batch.dt_s)
+        squeeze_radii, squeeze_cuts = squeeze_margins(
+            self.params, batch.radii_m, max_speeds, batch.drive, batch.dt_s
+        )
+        margins = (radii, squeeze_radii, squeeze_cuts)
+        self._margins_of = (key, margins) if fixed else None
+        return margins
+
+    def _segments(self, walls: np.ndarray) -> np.ndarray:
+        """The known walls as ``(W, 4)`` rows, kept while the batches share one walls array."""
+        if walls is not self._segments_of:
+            self._segments_of = walls
+            self._segment_rows = np.ascontiguousarray(walls, dtype=np.float64).reshape(-1, 4)
+        return self._segment_rows
+
     def _passages(self, segments: np.ndarray) -> np.ndarray:
         """The gaps of the known walls (:func:`~.rules.passage.passages`), once per map."""
-        if self._gaps_of is None or not np.array_equal(segments, self._gaps_of):
+        if self._gaps_of is None or not (
+            segments is self._gaps_of or np.array_equal(segments, self._gaps_of)
+        ):
             self._gaps = passages(segments)
             self._gaps_of = segments
         return self._gaps
