@@ -146,17 +146,14 @@ MAX_PARAMETERS = 10
 # only shrink: a new wide function fails the test, and so does a listed one that got narrower
 # (take it off the list). RVO2's obstacle routine keeps its shape: it mirrors RVO2's
 # computeNewVelocity argument for argument so the differential test reads line by line. The
-# per-step metrics and encoder kernels take their arrays positionally on purpose: numba unboxes a
-# named tuple field by field, which measured twice the call cost (the monitor 6.6 -> 13.2 us, the
-# encoder 4 -> 10.7 us per step), and they run every step.
+# sonar tracker's step takes its state arrays one by one. Per-step kernels group their arrays in
+# plain tuples, not named ones: numba types a named tuple argument in Python, several times the
+# cost of a plain one (docs/performance.md).
 WIDE_FUNCTIONS = {
-    ("metrics/monitor.py", "_step"): 12,
-    ("metrics/summary.py", "_fold"): 12,
     ("policies/orca/lines.py", "add_agent_lines"): 12,
     ("policies/orca/velocity.py", "build_lines"): 13,
     ("policies/orca/velocity.py", "compute_new_velocity"): 14,
     ("policies/orca/velocity.py", "compute_new_velocities"): 11,
-    ("sim/encoding.py", "_encode"): 13,
     ("sensors/sonar_tracker_kernels.py", "tracker_step"): 11,
 }
 

@@ -218,24 +218,20 @@ def _stall_clock(
 
 @njit(cache=True)
 def _step(
-    vel: np.ndarray,
-    turn: np.ndarray,
-    active: np.ndarray,
-    at_goal: np.ndarray,
-    pos: np.ndarray,
-    goals: np.ndarray,
-    touching: np.ndarray,
-    ints: np.ndarray,
-    floats: np.ndarray,
-    counts: np.ndarray,
+    record: tuple[np.ndarray, ...],
+    state: tuple[np.ndarray, np.ndarray, np.ndarray],
     params: np.ndarray,
     flags: np.ndarray,
 ) -> None:
     """Advance the monitor by one step (definitions in the module docstring); fill ``flags``.
 
-    ``params`` holds ``v_halt_mps, w_halt_radps, stuck_speed_mps, progress_eps_m``; ``flags``
-    arrives all False.
+    ``record`` is the step's ``(velocities, turn rates, active, at_goal, positions, goals,
+    touching)``, ``state`` the monitor's ``(ints, floats, counts)``, both plain tuples (numba
+    reads those in C, a named tuple in Python); ``params`` holds ``v_halt_mps, w_halt_radps,
+    stuck_speed_mps, progress_eps_m``; ``flags`` arrives all False.
     """
+    vel, turn, active, at_goal, pos, goals, touching = record
+    ints, floats, counts = state
     n = vel.shape[0]
     counts[_STEP] += 1
     step = counts[_STEP]
@@ -435,19 +431,14 @@ class DeadlockMonitor:
         """Advance by one step and return the per-robot flags (fresh arrays each step)."""
         flags = np.zeros((5, self._floats.shape[1]), dtype=np.bool_)
         _step(
-            record.velocities_world,
-            record.turn_rates_radps,
-            record.active,
-            record.at_goal,
-            record.positions_world,
-            record.goals_world,
-            record.touching,
-            self._ints,
-            self._floats,
-            self._counts,
+            (
+                record.velocities_world, record.turn_rates_radps, record.active,
+                record.at_goal, record.positions_world, record.goals_world, record.touching,
+            ),
+            (self._ints, self._floats, self._counts),
             self._params,
             flags,
-        )
+        )  # fmt: skip
         return fast_frozen(
             MonitorFlags, halted=flags[0], in_overlap=flags[1], in_deadlock=flags[2],
             stuck=flags[3], stalled=flags[4],

@@ -142,23 +142,20 @@ def _closest_pair_sq(pos: np.ndarray, active: np.ndarray, order: np.ndarray, bes
 
 @njit(cache=True)
 def _fold(
-    speeds: np.ndarray,
-    pos: np.ndarray,
-    goals: np.ndarray,
-    active: np.ndarray,
-    arrived: np.ndarray,
-    track: np.ndarray,
-    order: np.ndarray,
-    totals: np.ndarray,
-    samples: np.ndarray,
-    histogram: np.ndarray,
+    step: tuple[np.ndarray, ...],
+    state: tuple[np.ndarray, ...],
     v_halt: float,
     bin_width: float,
 ) -> int:
     """Fold one step's speeds, separation and paths into the totals; return the arrivals.
 
-    Without arrivals the step's goals are also stored as the next step's "goals pursued".
+    ``step`` is ``(speeds, positions, goals, active, arrived)``, ``state`` the accumulators
+    ``(track, order, totals, samples, histogram)``, both plain tuples (numba reads those in C, a
+    named tuple in Python). Without arrivals the step's goals are also stored as the next step's
+    "goals pursued".
     """
+    speeds, pos, goals, active, arrived = step
+    track, order, totals, samples, histogram = state
     n = pos.shape[0]
     scratch = track[_SCRATCH]
     k = 0
@@ -248,19 +245,14 @@ class EpisodeMetrics:
         flags = self.monitor.update(record)
         self.in_group_stall = self.group_stall.update(record.positions_world, flags.stalled)
         if _fold(
-            self.monitor.speeds,
-            record.positions_world,
-            record.goals_world,
-            record.active,
-            record.arrived,
-            self._track,
-            self._order,
-            self._totals,
-            self._samples,
-            self._histogram,
+            (
+                self.monitor.speeds, record.positions_world, record.goals_world, record.active,
+                record.arrived,
+            ),
+            (self._track, self._order, self._totals, self._samples, self._histogram),
             self.config.v_halt_mps,
             self.config.speed_bin_mps,
-        ):
+        ):  # fmt: skip
             self._close_legs(record, self._prev_goals)
             self._prev_goals[:] = record.goals_world
         self._robot_contacts += record.new_robot_contacts

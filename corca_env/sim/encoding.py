@@ -90,18 +90,9 @@ def encode_frames(
     """One frame for every robot, ``(N, frame_size)`` ``float32``, clipped to the space."""
     out = np.empty((len(poses), frame_size(config)), dtype=np.float32)
     _encode(
-        sonar_m,
-        poses,
-        velocities,
-        turn_rates,
-        goals,
-        max_speeds,
-        max_turn_rates,
-        neighbor_table,
-        neighbor_counts,
-        config.sonar.range_max_m,
-        config.perception.range_m,
-        config.observation.neighbors,
+        (sonar_m, poses, velocities, turn_rates, goals, max_speeds, max_turn_rates),
+        (neighbor_table, neighbor_counts),
+        (config.sonar.range_max_m, config.perception.range_m, config.observation.neighbors),
         out,
     )
     return out
@@ -114,21 +105,20 @@ def _clip1(value: float) -> float:
 
 @numba.njit(cache=True)
 def _encode(
-    sonar_m: np.ndarray,
-    poses: np.ndarray,
-    velocities: np.ndarray,
-    turn_rates: np.ndarray,
-    goals: np.ndarray,
-    max_speeds: np.ndarray,
-    max_turn_rates: np.ndarray,
-    table: np.ndarray,
-    counts: np.ndarray,
-    sonar_range_m: float,
-    perception_range_m: float,
-    slots: int,
+    robots: tuple[np.ndarray, ...],
+    neighbors: tuple[np.ndarray, np.ndarray],
+    scales: tuple[float, float, int],
     out: np.ndarray,
 ) -> None:
-    """Write every robot's frame into ``out`` (layout in the module docstring)."""
+    """Write every robot's frame into ``out`` (layout in the module docstring).
+
+    ``robots`` is ``(sonar_m, poses, velocities, turn_rates, goals, max_speeds,
+    max_turn_rates)``, ``neighbors`` the perceived ``(table, counts)``, ``scales``
+    ``(sonar range, perception range, neighbour slots)``: plain tuples, which numba reads in C.
+    """
+    sonar_m, poses, velocities, turn_rates, goals, max_speeds, max_turn_rates = robots
+    table, counts = neighbors
+    sonar_range_m, perception_range_m, slots = scales
     sonar_count = sonar_m.shape[1]
     for i in range(poses.shape[0]):
         c, s = np.cos(poses[i, 2]), np.sin(poses[i, 2])
