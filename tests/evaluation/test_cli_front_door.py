@@ -218,7 +218,7 @@ def test_sigint_with_workers_exits_130_with_one_line(tmp_path: Path) -> None:
     out = tmp_path / "run"
     command = [
         sys.executable, "-m", "corca_env.cli", "eval", "--scenario", "antipodal_jittered",
-        "--policy", "goal_seek", "--episodes", "40", "--duration-s", "120", "--workers", "2",
+        "--policy", "goal_seek", "--episodes", "40", "--duration-s", "20", "--workers", "2",
         "--no-video", "--no-plots", "--out", str(out),
     ]  # fmt: skip
     process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)

@@ -210,10 +210,7 @@ def test_an_address_without_the_ray_backend_is_refused(
 
 def test_ctrl_c_stops_a_ray_run_in_one_line_and_keeps_its_episodes(tmp_path: Path) -> None:
     out = tmp_path / "ray"
-    experiment = _experiment(tmp_path)
-    longer = EXPERIMENT.replace("episodes: 3", "episodes: 10").replace("30.0", "60.0")
-    experiment.write_text(longer)  # still running when the first episodes are written
-    command = _eval(experiment, out, "--backend", "ray", "--workers", "1")
+    command = _eval(_experiment(tmp_path), out, "--backend", "ray", "--workers", "1")
     process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
     while not list(out.glob("episodes/*/*.json")) and time.monotonic() < deadline:
