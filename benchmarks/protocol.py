@@ -6,6 +6,8 @@ perception, observation encoding, metrics, the rest of the env, and the policy. 
 time, simulated seconds per wall second and the breakdown. ``--fraction 0.01`` runs 1 % of the
 episode time (quick check); ``--policies orca`` restricts the set; ``--backend ray`` runs the
 episodes as Ray tasks (the ray extra; its wall time includes Ray's start-up).
+``--perception exact,sonar`` runs the protocol once per perception model, back to back in this
+process, and prints each one's wall time over the first's.
 """
 
 from __future__ import annotations
@@ -82,42 +84,52 @@ def main() -> None:
     parser.add_argument(
         "--no-breakdown", action="store_true", help="skip the per-step cost profile"
     )
+    parser.add_argument(
+        "--perception", default="exact", help="perception models to run in turn, e.g. exact,sonar"
+    )
     args = parser.parse_args()
     duration = 3600.0 * args.fraction
     names = [p for p in args.policies.split(",") if p]
-    experiment = Experiment(
-        name="protocol_benchmark",
-        scenario="roaming",
-        policies=tuple(PolicySpec(n) for n in names),
-        episodes=args.episodes,
-        duration_s=duration,
-        video_s=0.0,
-    )
-    with tempfile.TemporaryDirectory() as out:
-        start = time.perf_counter()
-        summary = evaluate(
-            experiment,
-            out,
-            workers=args.workers,
-            plots_on=False,
-            video=False,
-            backend=args.backend,
-            address=args.address,
+    walls: dict[str, float] = {}
+    for model in [m for m in args.perception.split(",") if m]:
+        experiment = Experiment(
+            name="protocol_benchmark",
+            scenario="roaming",
+            policies=tuple(PolicySpec(n) for n in names),
+            episodes=args.episodes,
+            duration_s=duration,
+            env={"perception": {"model": model}},
+            video_s=0.0,
         )
-        wall = time.perf_counter() - start
-    simulated = duration * args.episodes * len(names)
-    steps = simulated / 0.1
-    print(
-        f"protocol: {len(names)} policies x {args.episodes} episodes x {duration:.0f} s, 8 robots"
-    )
-    where = f"{args.workers} workers, {args.backend} backend"
-    print(f"  wall time            {wall:9.1f} s ({wall / 60:.1f} min) with {where}")
-    print(f"  simulated / wall     {simulated / wall:9.0f} s/s")
-    print(f"  env steps / s        {steps / wall:9.0f} (all workers)")
-    for name in names:
-        agg = summary[name]
-        speed = agg["mean_speed_mps"]
-        print(f"  {name}: deadlocks {agg['deadlocks']:.0f}, mean speed {speed:.3f} m/s")
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            summary = evaluate(
+                experiment,
+                out,
+                workers=args.workers,
+                plots_on=False,
+                video=False,
+                backend=args.backend,
+                address=args.address,
+            )
+            wall = walls[model] = time.perf_counter() - start
+        simulated = duration * args.episodes * len(names)
+        steps = simulated / 0.1
+        print(
+            f"protocol ({model} perception): {len(names)} policies x {args.episodes} episodes"
+            f" x {duration:.0f} s, 8 robots"
+        )
+        where = f"{args.workers} workers, {args.backend} backend"
+        print(f"  wall time            {wall:9.1f} s ({wall / 60:.1f} min) with {where}")
+        print(f"  simulated / wall     {simulated / wall:9.0f} s/s")
+        print(f"  env steps / s        {steps / wall:9.0f} (all workers)")
+        for name in names:
+            agg = summary[name]
+            speed = agg["mean_speed_mps"]
+            print(f"  {name}: deadlocks {agg['deadlocks']:.0f}, mean speed {speed:.3f} m/s")
+    first = next(iter(walls))
+    for model, wall in list(walls.items())[1:]:
+        print(f"wall time {model} / {first}: {wall / walls[first]:.2f}")
     for name in names if not args.no_breakdown else ():
         print(f"per-step cost, {name} (one 300 s episode in this process), microseconds:")
         for phase, us in sorted(breakdown(name, 300.0).items(), key=lambda kv: -kv[1]):
