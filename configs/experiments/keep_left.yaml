@@ -1,0 +1,16 @@
+# Keep-left on against the default C-ORCA (keep-left off) in every scenario of the study, on both
+# drives, the same 50 seeds per point (exact perception). What docs/corca-study.md's keep-left
+# section reports: `corca eval --experiment configs/experiments/keep_left.yaml --workers 2
+# --out runs/keep_left` (resumable; --episodes N for fewer seeds per point).
+name: keep_left
+scenario: crossing
+policies:
+  - {name: corca, label: C-ORCA}
+  - {name: corca, label: C-ORCA keep-left, params: {rules: {keep_left: true}}}
+episodes: 50
+seed: 0
+video_s: 0.0
+sweep:
+  scenario: [antipodal, antipodal_jittered, corridor_headon, crossing, doorway, overtaking, random_arena]
+  env.robot.drive: [diff, omni]
+quick: {episodes: 2, duration_s: 30.0}
