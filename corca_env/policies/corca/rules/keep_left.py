@@ -42,16 +42,6 @@ def renew_lane(state: RuleState, i: int, position: np.ndarray, goal: np.ndarray)
 
 
 @njit(cache=True)
-def others_near(nb: Neighborhood, c: RuleConstants) -> bool:
-    """Whether a robot not moving the same way is closer than ``lane_range_m``."""
-    for j in range(nb.rel_pos.shape[0]):
-        near = math.hypot(nb.rel_pos[j, 0], nb.rel_pos[j, 1]) < c.lane_range_m
-        if not nb.rel[j, SAME_DIRECTION] and near:
-            return True
-    return False
-
-
-@njit(cache=True)
 def lane_velocity(
     position: np.ndarray,
     lane_start: np.ndarray,
