@@ -572,10 +572,6 @@ MAX_CYCLES = 10**9
 T = TypeVar("T")
 
 
-def _type_name(tp: object) -> str:
-    return getattr(tp, "__name__", str(tp))
-
-
 def _is_integer(value: object) -> bool:
     """Python or numpy integers; never bools (``True`` is an ``int`` in Python)."""
     return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)

@@ -15,9 +15,6 @@ from corca_env.envs.observation import observation_space
 from corca_env.scenarios import ScenarioSpec
 from corca_env.sim import Episode, Frame, StepArrays, step_infos
 
-ArrayStep = StepArrays
-"""What :meth:`CorcaParallelEnv.step_array` returns (the core's step arrays)."""
-
 
 class CorcaParallelEnv(ParallelEnv):
     """Pioneer 3-AT robots with sonar sharing a walled space, each driving to its goals.
