@@ -90,8 +90,11 @@ def main() -> None:
     args = parser.parse_args()
     duration = 3600.0 * args.fraction
     names = [p for p in args.policies.split(",") if p]
+    models = [m for m in args.perception.split(",") if m]
+    if not models:
+        parser.error("--perception: give at least one model, e.g. exact or exact,sonar")
     walls: dict[str, float] = {}
-    for model in [m for m in args.perception.split(",") if m]:
+    for model in models:
         experiment = Experiment(
             name="protocol_benchmark",
             scenario="roaming",

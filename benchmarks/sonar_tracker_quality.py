@@ -85,6 +85,14 @@ def run_episode(
     return env.episode_summary()
 
 
+def _number(text: str) -> int | float:
+    """``--tracker`` value: an integer where it reads as one, else a float (``1e-3`` too)."""
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, default=3)
@@ -96,7 +104,7 @@ def main() -> None:
     parser.add_argument("--tracker", default="")
     args = parser.parse_args()
     overrides = {
-        name: float(value) if "." in value else int(value)
+        name: _number(value)
         for name, value in (item.split("=") for item in args.tracker.split(",") if item)
     }
     header = (

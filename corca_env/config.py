@@ -291,7 +291,7 @@ class TrackerConfig:
             "sigma_across_m", "accel_std_mps2", "init_speed_std_mps", "gate_chi2", "gate_max_m",
             "confirm_hits", "confirm_window", "coast_max_steps", "coast_speed_decay_s",
             "coast_accel_std_mps2", "max_position_std_m", "push_std_m", "negative_kill_steps",
-            "max_speed_mps",
+            "max_speed_mps", "transit_sigma_across_m",
         )  # fmt: skip
         for name in (
             "wall_margin_m", "wall_margin_per_m", "center_offset_m", "cone_across_gain",
@@ -299,7 +299,7 @@ class TrackerConfig:
             "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m", "near_m",
             "near_coast_max_steps", "tentative_inflation_m", "velocity_deadband_std", "gap_push_m",
             "cone_overlap_tol_m", "edge_entry_m", "edge_exit_m", "edge_std_m", "edge_min_move_m",
-            "transit_sigma_across_m", "report_coast_max_steps", "report_coast_near_m",
+            "report_coast_max_steps", "report_coast_near_m",
         ):  # fmt: skip
             value = getattr(self, name)
             require(value >= 0, f"{prefix}{name}", value, "a value >= 0")

@@ -11,7 +11,7 @@ orca:                         # the ORCA core, as configs/policies/orca.yaml
   safety_margin_m: 0.05
   max_speed: null
   slowdown_dist_m: 1.0
-  perturbation_mps: 0.0       # no random nudge: it does not break symmetric deadlocks (notes item 1)
+  perturbation_mps: 0.0       # no random nudge: measured, it does not break symmetric deadlocks
   diff_extra_radius_m: null
   route_around_walls: true    # once at a wall that hides the goal, steer round the wall's end
   route_engage_m: 0.3
@@ -19,7 +19,7 @@ orca:                         # the ORCA core, as configs/policies/orca.yaml
 rules:                        # each rule can be switched off alone
   right_priority: true        # give way (larger share) to a conflicting crossing robot on the right
   keep_left: false            # lane left of the goal line while others are near; off: it cost
-                              # crossing and doorway runs in the ablation (as notes item 3 warned)
+                              # the crossing's time to goal and an omni corridor contact (docs/corca-study.md)
   overtaking: true            # pass slower robots on the right (or where only the left has room); overtaken keeps left
   left_turn: true             # rotate the preference left while it breaks a half-plane
   deadlock_recovery: true     # blocked robots yield by the compass convention
@@ -44,10 +44,11 @@ thresholds:
                               # passing side (steeper where 30 deg would not clear the target)
   lane_offset_m: 0.3           # the overtaken robot's lane, left of its goal line
   lane_lookahead_m: 1.5
-  lane_range_m: 3.0            # keep left while a robot coming head-on is this close
+  lane_range_m: 3.0            # keep left while a robot coming head-on is this close; passage
+                               # priority counts robots within it too
   lane_width_max_m: 4.0        # free width (to the known walls) below which a robot is in a
                                # corridor: lane a quarter width from the left wall, >= own radius
-  left_turn_deg: 30.0         # 20-30 deg worked, 5-10 deg did nothing (notes item 2)
+  left_turn_deg: 30.0         # measured: 20-30 deg broke standoffs, 5-10 deg did nothing
   block_speed_mps: 0.05       # own speed and ORCA's answer below this: blocked
   block_range_m: 0.5          # ... by a robot ahead within radii + this
   block_time_s: 2.0           # blocked this long: apply the compass convention

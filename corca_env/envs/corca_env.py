@@ -40,7 +40,8 @@ class CorcaParallelEnv(ParallelEnv):
     ``Box(-1, 1, (2,), float32)``. ``diff``: ``(v, w)`` scaled by the speed and turn-rate limits;
     ``omni``: body-frame ``(vx, vy)`` scaled by the speed limit, norm capped at it. Finite actions
     outside the box are clipped; non-finite actions, wrong shapes and unknown agents raise
-    ``ValueError``. In ``park`` mode an arrived robot's action is ignored (it brakes to a stop).
+    ``ValueError``. In ``park`` mode an arrived robot's action is ignored (it brakes to a stop); in
+    ``hold`` mode it is applied (the robot keeps acting on its own observation).
 
     ## Rewards
     A weighted sum of named terms, each reported in ``infos[agent]["reward_terms"]``: progress
@@ -55,11 +56,11 @@ class CorcaParallelEnv(ParallelEnv):
     generator; the same seed gives the same episode, bit for bit.
 
     ## Episode End
-    ``park``: all agents terminate together once every robot has arrived. ``remove``: each agent
-    terminates on arrival and leaves the world. ``roam``: robots get their next waypoint on
-    arrival and never terminate (in ``roaming``, a waypoint of the set that no robot is heading
-    for, drawn from the seeded generator). All agents are truncated after ``max_cycles`` steps
-    if set, else at ``duration_s`` (default: the scenario's).
+    ``park`` and ``hold``: all agents terminate together once every robot has arrived.
+    ``remove``: each agent terminates on arrival and leaves the world. ``roam``: robots get their
+    next waypoint on arrival and never terminate (in ``roaming``, a waypoint of the set that no
+    robot is heading for, drawn from the seeded generator). All agents are truncated after
+    ``max_cycles`` steps if set, else at ``duration_s`` (default: the scenario's).
 
     ## Arguments
     ``config`` (:class:`EnvConfig`), ``render_mode`` (``None``, ``"rgb_array"``, ``"human"``) and

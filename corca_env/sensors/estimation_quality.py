@@ -208,6 +208,8 @@ class EstimationQuality:
         match_m: float = 0.5,
         dt_s: float = 0.1,
     ) -> None:
+        if not dt_s > 0:
+            raise ValueError(f"dt_s={dt_s!r} is not allowed: expected a value > 0")
         self.dt_s = float(dt_s)
         self._seen_s = np.zeros((0, 0))
         self._unseen = np.zeros((0, 0))  # passed when no first returns are given
@@ -285,7 +287,7 @@ class EstimationQuality:
             "velocity_error_p90_mps": pct(vel, 90),
             "ghosts_per_robot_step": int(c[GHOSTS]) / max(int(c[ROBOT_STEPS]), 1),
         }
-        if c[NEAR_RECENT]:
+        if self._seen_s.size:  # update() was given the first returns
             out["recall_2p5m_visible"] = ratio(c[FOUND_VISIBLE], c[NEAR_VISIBLE])
             out["recall_2p5m_seen_1s"] = ratio(c[FOUND_RECENT], c[NEAR_RECENT])
         return out

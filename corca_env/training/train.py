@@ -117,8 +117,8 @@ def _warm_start(model: PPO, path: str, run_layout: dict[str, float | int]) -> No
         theirs, ours = getattr(source, name), getattr(model, name)
         same_encoding = name == "observation_space" and saved is not None
         if theirs != ours and not (same_encoding and theirs.shape == ours.shape):
-            # with the layout saved and equal, only declared bounds can differ (the presence
-            # flags' lower bound was -1 in older models, 0 now): the inputs are the same
+            # with the layout saved and equal, only the declared bounds differ (a presence
+            # flag's lower bound, say): the encoded inputs are the same, so the weights fit
             what = "other bounds" if theirs.shape == ours.shape else f"shape {theirs.shape}"
             raise ConfigError(
                 f"init_from: {path!r} has an {name} of {what}, this run needs shape {ours.shape}"

@@ -208,7 +208,13 @@ def test_inactive_robots_report_nothing() -> None:
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("gate_chi2", -1.0), ("confirm_hits", 0), ("wall_margin_m", -0.1), ("max_tracks", 100)],
+    [
+        ("gate_chi2", -1.0),
+        ("confirm_hits", 0),
+        ("wall_margin_m", -0.1),
+        ("max_tracks", 100),
+        ("transit_sigma_across_m", 0.0),
+    ],
 )
 def test_bad_parameters_name_the_field(field: str, value: float) -> None:
     with pytest.raises(ConfigError, match=re.escape(f"perception.tracker.{field}=")):

@@ -78,7 +78,8 @@ class RuleThresholds:
         lane_offset_m: The overtaken robot's lane, metres left of the line from where the goal
             was taken to it.
         lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
-        lane_range_m: The keep-left lane is used while a robot coming head-on is closer.
+        lane_range_m: The keep-left lane is used while a robot coming head-on is closer;
+            passage priority counts only robots within it.
         lane_width_max_m: Free width across the direction of travel (to the known walls) below
             which the robot is in a corridor and keeps left; wider is open space, no lane.
         left_turn_deg: Leftward rotation of the preferred velocity while it is in conflict.

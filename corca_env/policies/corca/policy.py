@@ -11,7 +11,6 @@ from corca_env.data_types import ObservationBatch, RobotObservation
 from corca_env.policies.corca.kernel import Team, corca_velocities_from_tuples
 from corca_env.policies.corca.params import CorcaParams
 from corca_env.policies.corca.rules.base import (
-    OrcaSettings,
     RuleState,
     World,
     constants,
@@ -38,7 +37,8 @@ class CorcaController:
     """ORCA towards the goal with traffic-rule priorities, for ``n`` independent robots.
 
     Each step, per robot and from that robot's inputs only: classify the neighbours, set the
-    per-pair shares (right priority, overtaking), shape the preferred velocity (keep-left lane,
+    per-pair shares (right priority, overtaking, passage priority: who is not at a narrow gap
+    gives way to who comes out of it, and waits), shape the preferred velocity (keep-left lane,
     overtaking lane change, left turn), solve ORCA with those shares (slower, with the smaller
     margin, where it stops short: squeeze), then advance deadlock recovery; on ``diff``, guard
     the tracked actions in close quarters (:mod:`.kernel`, :mod:`.rules`). The rule state
@@ -50,20 +50,15 @@ class CorcaController:
 
     def __init__(self, params: CorcaParams) -> None:
         self.params = params
-        self._flags = flags(params.rules)
-        self._constants = constants(params.thresholds)
         o = params.orca
-        self._orca = OrcaSettings(
+        # the kernel takes the fixed settings as plain tuples (see corca_velocities_from_tuples),
+        # the ORCA numbers in OrcaSettings' order
+        self._orca_plain = (
             float(o.neighbor_dist), int(o.max_neighbors), float(o.time_horizon),
             float(o.time_horizon_obst),
         )  # fmt: skip
-        # the kernel takes the fixed settings as plain tuples (see corca_velocities_from_tuples)
-        self._orca_plain = (
-            self._orca.neighbor_dist, self._orca.max_neighbors, self._orca.time_horizon,
-            self._orca.time_horizon_obst,
-        )  # fmt: skip
-        self._flags_plain = tuple(self._flags)
-        self._constants_plain = tuple(self._constants)
+        self._flags_plain = tuple(flags(params.rules))
+        self._constants_plain = tuple(constants(params.thresholds))
         self._walls = WallCache()
         self._gaps_of: np.ndarray | None = None
         self._gaps = np.zeros((0, 3))

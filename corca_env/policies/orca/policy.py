@@ -206,6 +206,8 @@ class OrcaController:
         return self._settings_value
 
     def _make_settings(self, batch: ObservationBatch) -> TeamSettings:
+        if batch.drive not in ("diff", "omni"):
+            raise ValueError(f"drive={batch.drive!r} is not allowed: expected 'diff' or 'omni'")
         p = self.params
         extra = p.diff_extra_radius_m
         return TeamSettings(
