@@ -1,5 +1,6 @@
 """OrcaPolicy on hand-built observations, the batched kernel, and a small holonomic run."""
 
+import dataclasses
 from collections.abc import Callable
 
 import numpy as np
@@ -30,6 +31,12 @@ def test_is_a_policy_and_goal_seeks_when_alone(make_observation: Obs) -> None:
     policy.reset(0)
     obs = make_observation(velocity_world=np.array([0.7, 0.0]))
     np.testing.assert_allclose(policy.act(obs), GoalSeekPolicy().act(obs), atol=1e-12)
+
+
+def test_an_unknown_drive_is_refused_by_name(make_observation: Obs) -> None:
+    obs = dataclasses.replace(make_observation(), drive="tank")
+    with pytest.raises(ValueError, match="drive='tank' is not allowed"):
+        OrcaPolicy().act(obs)
 
 
 @pytest.mark.parametrize(("drive", "extra"), [("omni", 0.0), ("diff", 0.07)])
