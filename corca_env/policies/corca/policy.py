@@ -62,6 +62,7 @@ class CorcaController:
         self._walls = WallCache()
         self._gaps_of: np.ndarray | None = None
         self._gaps = np.zeros((0, 3))
+        self._no_gaps = np.zeros((0, 3))  # passage priority off: no gap is looked for
         self._margins_of: tuple[tuple[Any, ...], Margins] | None = None
         self._segments_of: np.ndarray | None = None
         self._segment_rows = np.zeros((0, 4))
@@ -102,7 +103,8 @@ class CorcaController:
             batch.positions_world, batch.velocities_world, batch.goals_world, batch.headings_rad,
             batch.at_goal, pref0s, max_speeds, radii, squeeze_radii, squeeze_cuts,
         )  # fmt: skip
-        world = World(segments, obstacles.vertices, obstacles.links, self._passages(segments))
+        gaps = self._passages(segments) if self.params.rules.passage_priority else self._no_gaps
+        world = World(segments, obstacles.vertices, obstacles.links, gaps)
         new = corca_velocities_from_tuples(
             tuple(team), batch.neighbors, batch.neighbor_counts, tuple(world), self._orca_plain,
             dt_s, self._flags_plain, self._constants_plain, tuple(state),
