@@ -86,6 +86,16 @@ def velocity_to_action(
     return actions[0]
 
 
+DRIVES = ("diff", "omni")
+"""The drive models: skid-steer ``(v, w)`` and holonomic body-frame ``(vx, vy)``."""
+
+
+def check_drive(drive: str) -> None:
+    """Raise ``ValueError`` naming ``drive`` unless it is one of :data:`DRIVES`."""
+    if drive not in DRIVES:
+        raise ValueError(f"drive={drive!r} is not allowed: expected 'diff' or 'omni'")
+
+
 def velocities_to_actions(
     velocities_world: np.ndarray,
     headings_rad: np.ndarray,
@@ -109,8 +119,7 @@ def velocities_to_actions(
     Raises:
         ValueError: On an unknown drive.
     """
-    if drive not in ("omni", "diff"):
-        raise ValueError(f"drive={drive!r}: expected 'diff' or 'omni'")
+    check_drive(drive)
     return np.asarray(
         _track(
             np.ascontiguousarray(velocities_world, dtype=np.float64),

@@ -62,7 +62,6 @@ class CorcaController:
         self._walls = WallCache()
         self._gaps_of: np.ndarray | None = None
         self._gaps = np.zeros((0, 3))
-        self._no_gaps = np.zeros((0, 3))  # passage priority off: no gap is looked for
         self._margins_of: tuple[tuple[Any, ...], Margins] | None = None
         self._segments_of: np.ndarray | None = None
         self._segment_rows = np.zeros((0, 4))
@@ -103,8 +102,7 @@ class CorcaController:
             batch.positions_world, batch.velocities_world, batch.goals_world, batch.headings_rad,
             batch.at_goal, pref0s, max_speeds, radii, squeeze_radii, squeeze_cuts,
         )  # fmt: skip
-        gaps = self._passages(segments) if self.params.rules.passage_priority else self._no_gaps
-        world = World(segments, obstacles.vertices, obstacles.links, gaps)
+        world = World(segments, obstacles.vertices, obstacles.links, self._passages(segments))
         new = corca_velocities_from_tuples(
             tuple(team), batch.neighbors, batch.neighbor_counts, tuple(world), self._orca_plain,
             dt_s, self._flags_plain, self._constants_plain, tuple(state),
@@ -142,7 +140,12 @@ class CorcaController:
         return self._segment_rows
 
     def _passages(self, segments: np.ndarray) -> np.ndarray:
-        """The gaps of the known walls (:func:`~.rules.passage.passages`), once per map."""
+        """The gaps of the known walls (:func:`~.rules.passage.passages`), once per map.
+
+        Empty while passage priority is off: the kernel reads them only for that rule.
+        """
+        if not self.params.rules.passage_priority:
+            return self._gaps  # stays empty
         if self._gaps_of is None or not (
             segments is self._gaps_of or np.array_equal(segments, self._gaps_of)
         ):

@@ -8,9 +8,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from corca_env.data_types import ObservationBatch, RobotObservation
-from corca_env.policies.drive import (
-    tracking_error_bound,
-)
+from corca_env.policies.drive import check_drive, tracking_error_bound
 from corca_env.policies.goal_seek import preferred_velocities, routed_velocities
 from corca_env.policies.orca.lines import WallCache
 from corca_env.policies.orca.params import OrcaParams
@@ -206,8 +204,7 @@ class OrcaController:
         return self._settings_value
 
     def _make_settings(self, batch: ObservationBatch) -> TeamSettings:
-        if batch.drive not in ("diff", "omni"):
-            raise ValueError(f"drive={batch.drive!r} is not allowed: expected 'diff' or 'omni'")
+        check_drive(batch.drive)
         p = self.params
         extra = p.diff_extra_radius_m
         return TeamSettings(
