@@ -55,6 +55,8 @@ thresholds:
   yield_time_s: 3.0           # the yielding robot backs away this long
   yield_speed_mps: 0.35
   compass_deadband_m: 0.1
+  stuck_time_s: 8.0           # no 0.25 m closer to the goal this long, a robot ahead: blocked too
+  stuck_progress_m: 0.25      # (catches standoffs that jitter, as on sonar perception)
   squeeze_speed_mps: 0.2      # speed limit while squeezing; diff: tracking margin 0.02 m, not 0.07;
                               # omni: 2/7 of the safety margin and the robot clearance
   squeeze_time_s: 3.0         # a squeeze lasts this long once begun

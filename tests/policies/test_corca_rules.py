@@ -214,6 +214,55 @@ def test_blocked_robot_yields_by_the_compass(
     assert not off.yielding
 
 
+def _steps_until_yield(
+    policy: CorcaPolicy, observations: list[RobotObservation], limit_s: float
+) -> float:
+    """Seconds of cycling through ``observations`` until ``policy`` yields (inf: never)."""
+    dt = observations[0].dt_s
+    for step in range(int(limit_s / dt)):
+        policy.desired_velocity(observations[step % len(observations)])
+        if policy.yielding:
+            return (step + 1) * dt
+    return math.inf
+
+
+@pytest.mark.parametrize("stuck_time_s", [0.0, 8.0])
+def test_a_jittering_standoff_yields_after_the_stuck_time(
+    make_observation: Obs, stuck_time_s: float
+) -> None:
+    """A robot that jitters in place (never slow for ``block_time_s`` in a row) is caught by the
+    stuck clock, not by the stand-still test; with the stuck clock off it never yields."""
+    only = {f.name: f.name == "deadlock_recovery" for f in dataclasses.fields(RuleSwitches)}
+    params = {"rules": only, "thresholds": {"stuck_time_s": stuck_time_s}}
+    policy = CorcaPolicy(CorcaParams.from_dict(params))
+    jitter = [
+        pair(make_observation, ((0, 0), (speed, 0), (5, 0)), ((0.9, 0), (0, 0)))
+        for speed in (0.0, 0.2)
+    ]
+    waited = _steps_until_yield(policy, jitter, 20.0)
+    if stuck_time_s == 0.0:
+        assert waited == math.inf
+    else:
+        assert stuck_time_s <= waited <= stuck_time_s + 0.25  # the first step starts the clock
+
+
+def test_the_stuck_clock_spares_followers_and_robots_making_progress(make_observation: Obs) -> None:
+    only = {f.name: f.name == "deadlock_recovery" for f in dataclasses.fields(RuleSwitches)}
+    params = CorcaParams.from_dict({"rules": only})
+    limit_s = 3 * params.thresholds.stuck_time_s
+    leader = [  # the robot ahead drives on the same way: a queue, not a standoff
+        pair(make_observation, ((0, 0), (speed, 0), (5, 0)), ((0.9, 0), (0.3, 0)))
+        for speed in (0.0, 0.2)
+    ]
+    assert _steps_until_yield(CorcaPolicy(params), leader, limit_s) == math.inf
+    creeping = [  # 0.3 m closer to the goal every 4 s: progress restarts the clock
+        pair(make_observation, ((0.3 * (k // 40), 0), (0.2 * (k % 2), 0), (20, 0)),
+             ((0.3 * (k // 40) + 0.9, 0), (0, 0)))
+        for k in range(int(limit_s / 0.1))
+    ]  # fmt: skip
+    assert _steps_until_yield(CorcaPolicy(params), creeping, limit_s) == math.inf
+
+
 def test_params_yaml_registry_and_strict_errors() -> None:
     assert CorcaParams.from_yaml(configs_dir() / "policies" / "corca.yaml") == CorcaParams()
     policy = make_policy("corca", rules={"keep_left": True})

@@ -244,10 +244,13 @@ def corca_velocities(
         new[i] = squeeze.plan(full, slow, i, world, orca, dt, on, c, state)
     if on.deadlock_recovery:
         progress = recovery.Progress(
-            team.positions, team.at_goal, team.pref0s, team.velocities, new, directions,
+            team.positions, team.goals, team.at_goal, team.pref0s, prefs, team.velocities, new,
+            directions,
             team.radii,
         )  # fmt: skip
-        recovery.advance_recovery(progress, neighbors, counts, world.segments, dt, c, state)
+        recovery.advance_recovery(
+            progress, neighbors, counts, world.segments, world.passages, dt, c, state
+        )
     return new
 
 

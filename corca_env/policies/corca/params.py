@@ -90,6 +90,9 @@ class RuleThresholds:
         yield_time_s: A yielding robot backs away for this long.
         yield_speed_mps: Speed of the back-away manoeuvre.
         compass_deadband_m: The compass convention compares x, or y when ``|dx|`` is below this.
+        stuck_time_s: A robot with a robot ahead that has come no more than ``stuck_progress_m``
+            closer to its goal for this long is blocked too, however it jitters (0: off).
+        stuck_progress_m: Progress towards the goal that restarts the stuck clock.
         squeeze_speed_mps: Speed limit while squeezing.
         squeeze_time_s: A squeeze, once begun, lasts this long (a robot inside the full-speed
             disc would otherwise be pushed straight back out of the gap).
@@ -120,6 +123,8 @@ class RuleThresholds:
     yield_time_s: float = 3.0
     yield_speed_mps: float = 0.35
     compass_deadband_m: float = 0.1
+    stuck_time_s: float = 8.0
+    stuck_progress_m: float = 0.25
     squeeze_speed_mps: float = 0.2
     squeeze_time_s: float = 3.0
     robot_clearance_m: float = 0.05

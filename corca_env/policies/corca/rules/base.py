@@ -75,6 +75,8 @@ class RuleConstants(NamedTuple):
     yield_time_s: float
     yield_speed_mps: float
     compass_deadband_m: float
+    stuck_time_s: float
+    stuck_progress_m: float
     squeeze_speed_mps: float
     squeeze_time_s: float
     robot_clearance_m: float
@@ -91,6 +93,9 @@ class RuleState(NamedTuple):
         yield_s: ``(n,)`` how long the robot still backs away (deadlock recovery).
         squeeze_s: ``(n,)`` how long the squeeze still lasts.
         yield_dirs: ``(n, 2)`` unit direction of the back-away manoeuvre.
+        stuck_s: ``(n,)`` how long the robot has come no closer to its goal (deadlock recovery).
+        stuck_goals: ``(n, 2)`` the goal that clock measures progress to.
+        best_goal_m: ``(n,)`` the nearest the robot has come to that goal since the clock began.
     """
 
     lane_starts: np.ndarray
@@ -100,6 +105,9 @@ class RuleState(NamedTuple):
     yield_s: np.ndarray
     squeeze_s: np.ndarray
     yield_dirs: np.ndarray
+    stuck_s: np.ndarray
+    stuck_goals: np.ndarray
+    best_goal_m: np.ndarray
 
 
 def fresh_state(count: int) -> RuleState:
@@ -112,6 +120,9 @@ def fresh_state(count: int) -> RuleState:
         yield_s=np.zeros(count),
         squeeze_s=np.zeros(count),
         yield_dirs=np.zeros((count, 2)),
+        stuck_s=np.zeros(count),
+        stuck_goals=np.full((count, 2), np.nan),
+        best_goal_m=np.full(count, np.inf),
     )
 
 
@@ -226,6 +237,8 @@ def constants(th: RuleThresholds) -> RuleConstants:
         yield_time_s=th.yield_time_s,
         yield_speed_mps=th.yield_speed_mps,
         compass_deadband_m=th.compass_deadband_m,
+        stuck_time_s=th.stuck_time_s,
+        stuck_progress_m=th.stuck_progress_m,
         squeeze_speed_mps=th.squeeze_speed_mps,
         squeeze_time_s=th.squeeze_time_s,
         robot_clearance_m=th.robot_clearance_m,

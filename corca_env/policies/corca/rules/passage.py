@@ -90,6 +90,12 @@ def _near(x: float, y: float, gaps: np.ndarray, width_m: float, range_m: float) 
 
 
 @njit(cache=True)
+def near_passage(position: np.ndarray, gaps: np.ndarray, combined: float) -> bool:
+    """Whether ``position`` is at a passage for a pair of combined radius ``combined``."""
+    return _near(position[0], position[1], gaps, 2.0 * combined, combined)
+
+
+@njit(cache=True)
 def coming_out(nb: Neighborhood, gaps: np.ndarray, c: RuleConstants) -> np.ndarray:
     """Which neighbours, near a passage that this robot is not near, move towards it.
 

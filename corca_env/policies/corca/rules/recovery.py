@@ -1,9 +1,13 @@
 """Deadlock recovery: a robot blocked for a while yields by the compass convention.
 
-A robot is *blocked* when it has somewhere to go but neither moves nor is given a velocity by
-ORCA, with a robot ahead within the combined radius plus ``block_range_m``. Blocked for
-``block_time_s``, it yields (backs off along :func:`yield_direction` from its nearest blocker
-for ``yield_time_s``) iff :func:`compass_yields` says so.
+A robot with somewhere to go and a robot ahead within the combined radius plus
+``block_range_m`` is *blocked* when it has neither moved nor been given a velocity by ORCA for
+``block_time_s``, or when it has come no more than ``stuck_progress_m`` closer to its goal for
+``stuck_time_s`` while no rule holds it back, its nearest such robot does not lead the way and
+it is not at a passage, where passage priority orders who goes. The second test catches the
+standoffs in which the robots jitter, as they do on estimated perception, and so never stand
+still long enough for the first. Blocked, it yields (backs off along :func:`yield_direction`
+from its nearest blocker for ``yield_time_s``) iff :func:`compass_yields` says so.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from corca_env.policies.corca.rules import passage
 from corca_env.policies.corca.rules.base import (
     RuleConstants,
     RuleState,
@@ -28,8 +33,10 @@ class Progress(NamedTuple):
 
     Attributes:
         positions: ``(n, 2)`` own positions.
+        goals: ``(n, 2)`` current goals.
         at_goal: ``(n,)`` bool.
         pref0s: ``(n, 2)`` goal-seeking preferred velocities (somewhere to go).
+        prefs: ``(n, 2)`` the preferred velocities after the rules (zero: waiting on purpose).
         velocities: ``(n, 2)`` own velocities now.
         new_velocities: ``(n, 2)`` ORCA's answers this step.
         directions: ``(n, 2)`` unit directions of travel.
@@ -37,8 +44,10 @@ class Progress(NamedTuple):
     """
 
     positions: np.ndarray
+    goals: np.ndarray
     at_goal: np.ndarray
     pref0s: np.ndarray
+    prefs: np.ndarray
     velocities: np.ndarray
     new_velocities: np.ndarray
     directions: np.ndarray
@@ -92,6 +101,7 @@ def advance_recovery(
     neighbors: np.ndarray,
     counts: np.ndarray,
     walls: np.ndarray,
+    gaps: np.ndarray,
     dt: float,
     c: RuleConstants,
     state: RuleState,
@@ -105,6 +115,8 @@ def advance_recovery(
         neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, clearance included.
         counts: ``(n,)`` valid neighbour rows.
         walls: ``(m, 4)`` known wall segments.
+        gaps: ``(p, 3)`` the passages of those walls (:func:`~.passage.passages`; empty with
+            passage priority off).
         dt: Control step, seconds.
         c: Rule thresholds.
         state: Rule state, updated in place.
@@ -123,19 +135,50 @@ def advance_recovery(
             close = dist < p.radii[i] + neighbors[i, j, 4] + c.block_range_m
             if ahead and close and dist < near_dist:
                 near, near_dist = j, dist
+        wants = not p.at_goal[i] and near >= 0 and math.hypot(p.pref0s[i, 0], p.pref0s[i, 1]) > slow
+        waiting = math.hypot(p.prefs[i, 0], p.prefs[i, 1]) < slow  # a rule holds it back
+        leading = (
+            near >= 0 and neighbors[i, near, 2] * ex + neighbors[i, near, 3] * ey > c.moving_mps
+        )
+        at_passage = near >= 0 and passage.near_passage(
+            p.positions[i], gaps, p.radii[i] + neighbors[i, near, 4]
+        )
+        stuck = _stuck_clock(p, i, waiting, dt, c, state) and wants and not (leading or at_passage)
         blocked = (
-            not p.at_goal[i]
-            and near >= 0
-            and math.hypot(p.pref0s[i, 0], p.pref0s[i, 1]) > slow
+            wants
             and math.hypot(p.velocities[i, 0], p.velocities[i, 1]) < slow
             and math.hypot(p.new_velocities[i, 0], p.new_velocities[i, 1]) < slow
         )
         state.blocked_s[i] = state.blocked_s[i] + dt if blocked else 0.0
-        if state.blocked_s[i] < c.block_time_s:
+        if state.blocked_s[i] < c.block_time_s and not stuck:
             continue
         state.blocked_s[i] = 0.0
+        state.best_goal_m[i] = np.inf  # the stuck clock starts afresh at the next step
         blocker = np.ascontiguousarray(neighbors[i, near, 0:2])
         if compass_yields(blocker, c.compass_deadband_m):
             state.yield_s[i] = c.yield_time_s
             need = p.radii[i] + c.yield_speed_mps * c.yield_time_s
             state.yield_dirs[i] = yield_direction(p.positions[i], blocker, walls, need)
+
+
+@njit(cache=True)
+def _stuck_clock(
+    p: Progress, i: int, waiting: bool, dt: float, c: RuleConstants, state: RuleState
+) -> bool:
+    """Advance robot ``i``'s stuck clock; whether it has run ``stuck_time_s`` (never if 0).
+
+    The clock restarts when the robot comes ``stuck_progress_m`` closer to its goal than its
+    nearest so far, gets a new goal, is at its goal or is ``waiting`` (held back by a rule).
+    """
+    d = math.hypot(p.goals[i, 0] - p.positions[i, 0], p.goals[i, 1] - p.positions[i, 1])
+    same_goal = (
+        p.goals[i, 0] == state.stuck_goals[i, 0] and p.goals[i, 1] == state.stuck_goals[i, 1]
+    )
+    fresh = waiting or not same_goal or d < state.best_goal_m[i] - c.stuck_progress_m
+    if p.at_goal[i] or fresh:
+        state.stuck_goals[i] = p.goals[i]
+        state.best_goal_m[i] = d
+        state.stuck_s[i] = 0.0
+        return False
+    state.stuck_s[i] += dt
+    return c.stuck_time_s > 0.0 and state.stuck_s[i] >= c.stuck_time_s
