@@ -45,11 +45,16 @@ IGNORED: set[str] = set()
 """Summary keys left out of the digests (``--ignore-keys``: metrics the older checkout lacks)."""
 
 
+POLICY_PARAMS: dict[str, dict[str, Any]] = {}
+"""Parameters per policy name (``--params``: e.g. a rule switched off, to show it restores the old
+behaviour)."""
+
+
 def run(scenario: str, policy: str, seed: int, **overrides: Any) -> tuple[str, dict[str, Any]]:
     """Digest of one episode (flat observations, actions, rewards) and its summary."""
     env = corca_env.parallel_env(scenario, **overrides)
     env.reset(seed=seed)
-    team = make_team(policy)
+    team = make_team(policy, **POLICY_PARAMS.get(policy, {}))
     team.reset(dict(zip(env.agents, policy_seeds(seed, len(env.agents)), strict=True)))
     digest = hashlib.sha256()
     while env.agents:
@@ -71,8 +76,21 @@ def main() -> None:
     parser.add_argument("--policies", default="orca,corca,goal_seek")
     parser.add_argument("--out", help="write the per-run digests here (JSON)")
     parser.add_argument("--ignore-keys", default="", help="summary keys to leave out, a,b,...")
+    parser.add_argument(
+        "--params",
+        default="{}",
+        help="policy parameters as JSON by policy name, e.g. "
+        '\'{"corca": {"rules": {"squeeze": false}}}\'',
+    )
     args = parser.parse_args()
     IGNORED.update(k for k in args.ignore_keys.split(",") if k)
+    try:
+        params = json.loads(args.params)
+    except json.JSONDecodeError:
+        params = None
+    if not isinstance(params, dict) or not all(isinstance(v, dict) for v in params.values()):
+        parser.error(f"--params: {args.params!r} is not a JSON object of objects by policy name")
+    POLICY_PARAMS.update(params)
     start = time.perf_counter()
     runs: dict[str, str] = {}
     policies = args.policies.split(",")
