@@ -51,11 +51,12 @@ def render_episode(
     frames = 0
     try:
         with imageio.get_writer(temp, **options) as writer:
-            writer.append_data(sim.render())  # type: ignore[attr-defined]
+            # Some imageio releases type the writer without append_data.
+            writer.append_data(_frame(sim))  # type: ignore[attr-defined, unused-ignore]
             while sim.agents:
                 batch = sim.observation_batch()
                 sim.step(dict(zip(batch.agents, team.act_batch(batch), strict=True)))
-                writer.append_data(sim.render())  # type: ignore[attr-defined]
+                writer.append_data(_frame(sim))  # type: ignore[attr-defined, unused-ignore]
                 frames += 1
         publish(temp, target)
     except BaseException:
@@ -64,3 +65,11 @@ def render_episode(
     finally:
         sim.close()
     return frames + 1
+
+
+def _frame(sim: Any) -> Any:
+    """The current ``rgb_array`` frame; no frame is an error, not a blank video."""
+    image = sim.render()
+    if image is None:
+        raise RuntimeError("render_mode 'rgb_array' returned no frame")
+    return image
