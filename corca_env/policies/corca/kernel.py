@@ -245,8 +245,7 @@ def corca_velocities(
     if on.deadlock_recovery:
         progress = recovery.Progress(
             team.positions, team.goals, team.at_goal, team.pref0s, prefs, team.velocities, new,
-            directions,
-            team.radii,
+            directions, team.radii,
         )  # fmt: skip
         recovery.advance_recovery(
             progress, neighbors, counts, world.segments, world.passages, dt, c, state
