@@ -14,12 +14,14 @@ matched tracks are split into the component along the observer's line of sight (
 across it; ghosts by the distance to the nearest true robot.
 
 Usage: ``python benchmarks/sonar_tracker_diagnose.py [--seeds 2] [--duration 60]
-[--scenarios crossing] [--variant single_ray] [--policies orca,corca]``.
+[--scenarios crossing] [--variant single_ray] [--policies orca,corca] [--tracker JSON]``;
+``--tracker '{"center_offset_m": 0.3}'`` overrides ``perception.tracker`` fields.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from collections import Counter
 from typing import Any
 
@@ -101,23 +103,34 @@ def main() -> None:
     parser.add_argument("--scenarios", default=",".join(SCENARIOS))
     parser.add_argument("--variant", default="single_ray")
     parser.add_argument("--policies", default="orca,corca")
+    parser.add_argument("--tracker", default="{}", help="JSON overrides of perception.tracker")
     args = parser.parse_args()
+    try:
+        tracker = json.loads(args.tracker)
+    except json.JSONDecodeError:
+        tracker = None
+    if not isinstance(tracker, dict):
+        parser.error(f"--tracker: {args.tracker!r} is not a JSON object of tracker fields")
     for scenario in args.scenarios.split(","):
         classes: Counter[str] = Counter()
         depth, across, ghost_gap = [], [], []
         for policy in args.policies.split(","):
             for seed in range(args.seeds):
-                _episode(scenario, args.variant, policy, seed, args.duration, classes,
+                _episode(scenario, args.variant, tracker, policy, seed, args.duration, classes,
                          (depth, across, ghost_gap))  # fmt: skip
         _report(scenario, classes, np.array(depth), np.array(across), np.array(ghost_gap))
 
 
 def _episode(
-    scenario: str, variant: str, policy: str, seed: int, duration: float,
+    scenario: str, variant: str, tracker_fields: dict[str, Any], policy: str, seed: int,
+    duration: float,
     classes: Counter[str], lists: tuple[list[float], list[float], list[float]],
 ) -> None:  # fmt: skip
     depth, across, ghost_gap = lists
-    env = corca_env.parallel_env(scenario, sonar=VARIANTS[variant], duration_s=duration)
+    env = corca_env.parallel_env(
+        scenario, sonar=VARIANTS[variant], perception={"tracker": tracker_fields},
+        duration_s=duration,
+    )  # fmt: skip
     env.reset(seed=seed)
     config = env.config
     corners = footprint_corners(config.robot)
