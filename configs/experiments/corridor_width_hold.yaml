@@ -12,6 +12,6 @@ episodes: 20
 seed: 0
 video_s: 0.0
 sweep:
-  scenario_params.width_m: [2.0, 2.4, 2.8, 3.2, 3.6, 4.0]
+  scenario_params.width_m: [2.0, 2.2, 2.4, 2.6, 2.8, 3.0, 3.2, 3.4, 3.6, 4.0]
   env.finish_mode: [park, hold]
 quick: {episodes: 2, duration_s: 30.0}
