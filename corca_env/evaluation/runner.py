@@ -1,7 +1,8 @@
 """Running an experiment: seeded episodes in worker processes or Ray tasks, resumable, then reports.
 
 Output folder layout: ``config.yaml`` (the resolved experiment), ``episodes/<policy>/<k>.json``
-(one per finished episode; a resumed run skips these), ``episodes.jsonl``, ``summary.json``,
+(one per finished episode; a resumed run skips these), ``environment.json`` (the software that
+computed them, :mod:`~corca_env.evaluation.provenance`), ``episodes.jsonl``, ``summary.json``,
 ``summary.csv``, ``table.md``, ``speed_histogram.png``, ``halts.png``, ``trajectories.png`` and
 ``episode.mp4``. Every file is written atomically. While a run is going, ``.corca-eval.lock``
 holds its process id, so that a second run into the same folder refuses instead of redoing it.
@@ -29,6 +30,7 @@ from corca_env.config import ConfigError, EnvConfig, to_dict, unknown_choice_err
 from corca_env.envs.factory import resolve_config
 from corca_env.evaluation import plots
 from corca_env.evaluation.experiment import Experiment
+from corca_env.evaluation.provenance import environment_info
 from corca_env.evaluation.ray_backend import import_ray, ray_session, run_tasks
 from corca_env.evaluation.report import (
     NOT_COMPARABLE,
@@ -184,6 +186,38 @@ def _check_resume(out: Path, resolved: dict[str, Any]) -> None:
     atomic_write(saved, yaml.safe_dump(resolved, sort_keys=False))
 
 
+ENVIRONMENT_NAME = "environment.json"
+"""Where a report folder lists the software environments that computed its episodes."""
+
+
+def _record_environment(out: Path) -> None:
+    """Add this process's software environment to the folder's list, if it is a new one.
+
+    A resumed run on other library versions or another commit says so: its episodes may differ
+    in the last bits from the earlier ones (:mod:`~corca_env.evaluation.provenance`).
+    """
+    path = out / ENVIRONMENT_NAME
+    runs: list[dict[str, Any]] = []
+    if path.exists():
+        try:
+            runs = list(json.loads(path.read_text(encoding="utf-8"))["runs"])
+        except (json.JSONDecodeError, UnicodeDecodeError, TypeError, KeyError):
+            raise ConfigError(
+                f"corrupt {path}: it should hold {{'runs': [...]}}; remove it or use a new --out "
+                "folder"
+            ) from None
+    now = environment_info()
+    if runs and runs[-1] == now:
+        return
+    if runs:
+        _notice(
+            f"{out} holds episodes computed with other software ({ENVIRONMENT_NAME} lists "
+            "both): results can differ between library versions or commits"
+        )
+    runs.append(now)
+    atomic_write(path, json.dumps({"runs": runs}, indent=2))
+
+
 BACKENDS = ("process", "ray")
 """Where episodes run: ``process`` (this machine's worker processes) or ``ray`` (Ray tasks)."""
 
@@ -282,7 +316,10 @@ def evaluate(
         done = [t for t in tasks if _episode_path(out, t).exists()]
         for task in done:  # a corrupt file fails now, not after the missing episodes have run
             load_episode(_episode_path(out, task))
-        _run([t for t in tasks if t not in done], out, workers, backend, address)
+        missing = [t for t in tasks if t not in done]
+        if missing:
+            _record_environment(out)
+        _run(missing, out, workers, backend, address)
         return _report(experiment, out, env_config, tasks, video, plots_on)
 
 

@@ -1,10 +1,14 @@
 import json
+import re
 from pathlib import Path
+from typing import Any
 
+import numpy as np
+import pymunk
 import pytest
 
 from corca_env.config import ConfigError
-from corca_env.evaluation import Experiment, PolicySpec, evaluate
+from corca_env.evaluation import Experiment, PolicySpec, evaluate, runner
 
 EXPERIMENT = Experiment(
     name="tiny",
@@ -57,6 +61,40 @@ def test_experiment_files_are_strict(tmp_path: Path) -> None:
     path.write_text("scenario: roaming\nepisods: 3\n")
     with pytest.raises(ConfigError, match="did you mean 'episodes'"):
         Experiment.from_yaml(path)
+
+
+def _environments(out: Path) -> list[dict[str, Any]]:
+    return list(json.loads((out / "environment.json").read_text())["runs"])
+
+
+def test_a_report_records_the_software_that_computed_it(tmp_path: Path) -> None:
+    evaluate(EXPERIMENT, tmp_path, plots_on=False, video=False)
+    (run,) = _environments(tmp_path)
+    assert run["packages"]["numpy"] == np.__version__
+    assert run["packages"]["pymunk"] == pymunk.version
+    assert run["packages"]["numba"] and run["python"]
+    if run["checkout"] is not None:  # from a git checkout (an installed wheel has none)
+        assert re.fullmatch(r"[0-9a-f]{40}", run["checkout"]["commit"])
+
+
+def test_resuming_on_other_software_is_recorded_and_said(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    evaluate(EXPERIMENT, tmp_path, plots_on=False, video=False)
+    evaluate(EXPERIMENT, tmp_path, plots_on=False, video=False)  # nothing to run: no entry
+    assert len(_environments(tmp_path)) == 1
+    (tmp_path / "episodes" / "ORCA" / "00002.json").unlink()
+    other = {**runner.environment_info(), "packages": {"numpy": "0.0"}}
+    monkeypatch.setattr(runner, "environment_info", lambda: other)
+    capsys.readouterr()
+    evaluate(EXPERIMENT, tmp_path, plots_on=False, video=False)
+    first, second = _environments(tmp_path)
+    assert second == other and first["packages"]["numpy"] == np.__version__
+    assert "other software" in capsys.readouterr().err
+    (tmp_path / "environment.json").write_text("[1, 2]")
+    (tmp_path / "episodes" / "ORCA" / "00002.json").unlink()
+    with pytest.raises(ConfigError, match=r"corrupt .*environment\.json"):
+        evaluate(EXPERIMENT, tmp_path, plots_on=False, video=False)
 
 
 def test_adding_a_policy_reuses_the_finished_episodes(tmp_path: Path) -> None:
