@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -184,6 +185,12 @@ def box_walls(xmin: float, ymin: float, xmax: float, ymax: float) -> np.ndarray:
 
 
 def facing(starts_xy: np.ndarray, goals_xy: np.ndarray) -> np.ndarray:
-    """Start poses ``(N, 3)`` at ``starts_xy`` heading straight for ``goals_xy``."""
+    """Start poses ``(N, 3)`` at ``starts_xy`` heading straight for ``goals_xy``.
+
+    The headings come from ``math.atan2``, not ``np.arctan2``: numpy dispatches the latter to
+    CPU-specific SIMD code (AVX-512 or not) whose last bit differs between machines, and a start
+    heading one bit off is another episode under sonar perception.
+    """
     delta = goals_xy - starts_xy
-    return np.column_stack((starts_xy, np.arctan2(delta[:, 1], delta[:, 0])))
+    headings = [math.atan2(dy, dx) for dx, dy in delta.tolist()]
+    return np.column_stack((starts_xy, np.array(headings, dtype=float).reshape(-1)))
