@@ -58,11 +58,16 @@ def checkout() -> dict[str, Any] | None:
     return {"commit": commit, "modified": bool(status)}
 
 
-def compile_target() -> str:
-    """The CPU that numba compiles the kernels for (its instruction set shapes their code)."""
+def compile_target() -> dict[str, Any]:
+    """The CPU numba compiles the kernels for, and whether it vectorizes math with Intel SVML.
+
+    numba calls the C library's math functions unless SVML (the ``icc_rt`` package) is
+    installed; SVML's results may differ in the last bit.
+    """
+    import numba
     from llvmlite import binding  # numba's code generator, installed with it
 
-    return str(binding.get_host_cpu_name())
+    return {"cpu": str(binding.get_host_cpu_name()), "svml": bool(numba.config.USING_SVML)}
 
 
 def environment_info() -> dict[str, Any]:
