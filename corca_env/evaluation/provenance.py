@@ -67,7 +67,8 @@ def compile_target() -> dict[str, Any]:
     import numba
     from llvmlite import binding  # numba's code generator, installed with it
 
-    return {"cpu": str(binding.get_host_cpu_name()), "svml": bool(numba.config.USING_SVML)}
+    svml = bool(getattr(numba.config, "USING_SVML", False))
+    return {"cpu": str(binding.get_host_cpu_name()), "svml": svml}
 
 
 def environment_info() -> dict[str, Any]:

@@ -8,7 +8,6 @@ episodes with numpy's AVX-512 kernels switched off (``NPY_DISABLE_CPU_FEATURES``
 """
 
 import ast
-import hashlib
 import os
 import subprocess
 import sys
@@ -24,7 +23,7 @@ DISPATCHED = {
 """numpy functions with CPU-specific float64 kernels (sin, cos, sqrt and hypot agree)."""
 
 AVX512_OFF = "X86_V4 AVX512_ICL AVX512_SPR AVX512_SKX AVX512_CLX AVX512_CNL"
-"""numpy's AVX-512 dispatch targets, by their names in numpy 1.x and 2.x (unknown ones are ignored)."""
+"""numpy's AVX-512 dispatch targets, by their names in numpy 1.x and 2.x (unknown ones: ignored)."""
 
 PROBE = r"""
 import hashlib
