@@ -189,7 +189,8 @@ def facing(starts_xy: np.ndarray, goals_xy: np.ndarray) -> np.ndarray:
 
     The headings come from ``math.atan2``, not ``np.arctan2``: numpy dispatches the latter to
     CPU-specific SIMD code (AVX-512 or not) whose last bit differs between machines, and a start
-    heading one bit off is another episode under sonar perception.
+    heading one bit off grows into another episode (on sonar perception, and in hour-long
+    roaming on exact perception too).
     """
     delta = goals_xy - starts_xy
     headings = [math.atan2(dy, dx) for dx, dy in delta.tolist()]
