@@ -19,6 +19,7 @@ import time
 from typing import Any
 
 import numpy as np
+from json_args import json_object
 
 import corca_env
 from corca_env.policies.team import make_team, policy_seeds
@@ -84,11 +85,8 @@ def main() -> None:
     )
     args = parser.parse_args()
     IGNORED.update(k for k in args.ignore_keys.split(",") if k)
-    try:
-        params = json.loads(args.params)
-    except json.JSONDecodeError:
-        params = None
-    if not isinstance(params, dict) or not all(isinstance(v, dict) for v in params.values()):
+    params = json_object(parser, "--params", args.params, "objects by policy name")
+    if not all(isinstance(v, dict) for v in params.values()):
         parser.error(f"--params: {args.params!r} is not a JSON object of objects by policy name")
     POLICY_PARAMS.update(params)
     start = time.perf_counter()

@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from json_args import json_object
 
 from corca_env.evaluation import Experiment, PolicySpec, evaluate
 
@@ -131,7 +132,7 @@ def main() -> None:
     args = parser.parse_args()
     out = Path(args.out or tempfile.mkdtemp(prefix="perception_study_"))
     policies = args.policies.split(",")
-    tracker = json.loads(args.tracker)
+    tracker = json_object(parser, "--tracker", args.tracker, "tracker fields")
     started = time.perf_counter()
     print(
         f"seeds 0..{args.seeds - 1}, diff drive, duration "

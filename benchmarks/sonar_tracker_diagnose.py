@@ -21,12 +21,12 @@ Usage: ``python benchmarks/sonar_tracker_diagnose.py [--seeds 2] [--duration 60]
 from __future__ import annotations
 
 import argparse
-import json
 from collections import Counter
 from typing import Any
 
 import numba
 import numpy as np
+from json_args import json_object
 
 import corca_env
 from corca_env.geometry import footprint_edges, ray_segment_hit, segment_blocked, world_ray
@@ -105,12 +105,7 @@ def main() -> None:
     parser.add_argument("--policies", default="orca,corca")
     parser.add_argument("--tracker", default="{}", help="JSON overrides of perception.tracker")
     args = parser.parse_args()
-    try:
-        tracker = json.loads(args.tracker)
-    except json.JSONDecodeError:
-        tracker = None
-    if not isinstance(tracker, dict):
-        parser.error(f"--tracker: {args.tracker!r} is not a JSON object of tracker fields")
+    tracker = json_object(parser, "--tracker", args.tracker, "tracker fields")
     for scenario in args.scenarios.split(","):
         classes: Counter[str] = Counter()
         depth, across, ghost_gap = [], [], []
