@@ -194,4 +194,4 @@ def facing(starts_xy: np.ndarray, goals_xy: np.ndarray) -> np.ndarray:
     """
     delta = goals_xy - starts_xy
     headings = [math.atan2(dy, dx) for dx, dy in delta.tolist()]
-    return np.column_stack((starts_xy, np.array(headings, dtype=float).reshape(-1)))
+    return np.column_stack((starts_xy, np.array(headings, dtype=float)))
