@@ -47,7 +47,8 @@ def _git(*args: str) -> str | None:
 def checkout() -> dict[str, Any] | None:
     """The git commit corca_env runs from and whether its tracked files differ from it.
 
-    ``None`` when the package does not run from a git checkout (an installed wheel).
+    ``None`` when the package does not run from a git checkout (an installed wheel);
+    ``modified`` is ``None`` when git cannot tell.
     """
     if not (SOURCE / ".git").exists():
         return None
@@ -55,7 +56,7 @@ def checkout() -> dict[str, Any] | None:
     if commit is None:
         return None
     status = _git("status", "--porcelain", "--untracked-files=no", "--", "corca_env")
-    return {"commit": commit, "modified": bool(status)}
+    return {"commit": commit, "modified": None if status is None else bool(status)}
 
 
 def compile_target() -> dict[str, Any]:
