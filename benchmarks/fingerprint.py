@@ -47,13 +47,15 @@ IGNORED: set[str] = set()
 
 
 POLICY_PARAMS: dict[str, dict[str, Any]] = {}
+ENV_OVERRIDES: dict[str, Any] = {}
+"""Env config overrides for every run (``--env``: e.g. the omni drive or sonar perception)."""
 """Parameters per policy name (``--params``: e.g. a rule switched off, to show it restores the old
 behaviour)."""
 
 
 def run(scenario: str, policy: str, seed: int, **overrides: Any) -> tuple[str, dict[str, Any]]:
     """Digest of one episode (flat observations, actions, rewards) and its summary."""
-    env = corca_env.parallel_env(scenario, **overrides)
+    env = corca_env.parallel_env(scenario, **ENV_OVERRIDES, **overrides)
     env.reset(seed=seed)
     team = make_team(policy, **POLICY_PARAMS.get(policy, {}))
     team.reset(dict(zip(env.agents, policy_seeds(seed, len(env.agents)), strict=True)))
@@ -83,12 +85,18 @@ def main() -> None:
         help="policy parameters as JSON by policy name, e.g. "
         '\'{"corca": {"rules": {"squeeze": false}}}\'',
     )
+    parser.add_argument(
+        "--env",
+        default="{}",
+        help='env config overrides for every run as JSON, e.g. \'{"robot": {"drive": "omni"}}\'',
+    )
     args = parser.parse_args()
     IGNORED.update(k for k in args.ignore_keys.split(",") if k)
     params = json_object(parser, "--params", args.params, "objects by policy name")
     if not all(isinstance(v, dict) for v in params.values()):
         parser.error(f"--params: {args.params!r} is not a JSON object of objects by policy name")
     POLICY_PARAMS.update(params)
+    ENV_OVERRIDES.update(json_object(parser, "--env", args.env, "env config overrides"))
     start = time.perf_counter()
     runs: dict[str, str] = {}
     policies = args.policies.split(",")

@@ -1,9 +1,10 @@
 """Per-step cost of the env loops, this checkout against another one, back to back.
 
 Exports ``--against`` (a git revision, default ``HEAD~1``) to a temporary folder and times, in
-fresh subprocesses of this interpreter alternating old and new, four loops of 8 robots: the
+fresh subprocesses of this interpreter alternating old and new, five loops of 8 robots: the
 README quick start on ``roaming`` (PettingZoo dicts, ORCA team), the array path
-(``observation_batch`` + ORCA team + ``step_array``), ``step_array`` alone with zero actions, and
+(``observation_batch`` + ORCA team + ``step_array``), the same with the C-ORCA team,
+``step_array`` alone with zero actions, and
 the training runner's copy (``CopyRunner.step``, SB3's side of the env, random actions on
 ``random_arena``; agent-steps/s = 8e6 / us).
 Prints microseconds per step (best of ``--repeats``) and new / old ratios; ``--clock cpu`` times
@@ -35,6 +36,7 @@ steps = int(sys.argv[1])
 clock = time.process_time if sys.argv[2] == "cpu" else time.perf_counter
 env = corca_env.parallel_env("roaming", max_cycles=steps)
 team = make_team("orca")
+corca = make_team("corca")
 
 def dicts():
     env.reset(seed=0)
@@ -48,6 +50,12 @@ def arrays():
     team.reset({a: 0 for a in env.agents})
     while env.agents:
         env.step_array(team.act_batch(env.observation_batch()))
+
+def corca_arrays():
+    env.reset(seed=0)
+    corca.reset({a: 0 for a in env.agents})
+    while env.agents:
+        env.step_array(corca.act_batch(env.observation_batch()))
 
 def bare():
     env.reset(seed=0)
@@ -69,7 +77,8 @@ def training():
 
 out = {}
 for name, loop in (("quick start (dicts + ORCA)", dicts), ("arrays + ORCA", arrays),
-                   ("step_array alone", bare), ("training copy (random actions)", training)):
+                   ("arrays + C-ORCA", corca_arrays), ("step_array alone", bare),
+                   ("training copy (random actions)", training)):
     loop()  # warm-up: compiled kernels loaded
     start = clock()
     loop()

@@ -1,12 +1,14 @@
-"""The compiled C-ORCA step for a team: the rules of :mod:`.rules`, composed, around ORCA.
+"""The compiled C-ORCA team step: goal seeking, the rules of :mod:`.rules` around ORCA, tracking.
 
 Each row is one robot and is computed from that row's own state, goal and perceived neighbours
 alone (plus its own :class:`~.rules.base.RuleState`), so the team kernel is exactly ``n``
-decentralized controllers. Per robot and step: classify the neighbours, set the shares (right
-priority, overtaking, passage priority), shape the preferred velocity (keep-left lane,
-overtaking lane change, left turn) unless it is backing away (deadlock recovery) or waits for a
-robot coming out of a passage, solve ORCA with those shares (squeeze), then advance deadlock
-recovery.
+decentralized controllers. Per robot and step: the goal-seeking preferred velocity (routed round
+the known wall ends), classify the neighbours, set the shares (right priority, overtaking,
+passage priority), shape the preferred velocity (keep-left lane, overtaking lane change, left
+turn) unless it is backing away (deadlock recovery) or waits for a robot coming out of a
+passage, solve ORCA with those shares (squeeze), advance deadlock recovery, track the new
+velocity on the drive and, on ``diff``, guard the action in close quarters — one compiled call
+per team (:func:`team_step`), so the policy costs little more than its arithmetic.
 """
 
 from __future__ import annotations
@@ -38,6 +40,10 @@ from corca_env.policies.corca.rules.base import (
     relations,
     unit,
 )
+from corca_env.policies.corca.rules.close_quarters import Motion, guard_close_quarters
+from corca_env.policies.drive import HEADING_STEPS, TURN_IN_PLACE_RAD, track_row
+from corca_env.policies.goal_seek import seek_row
+from corca_env.policies.routing import route_target
 
 
 class Team(NamedTuple):
@@ -253,25 +259,161 @@ def corca_velocities(
     return new
 
 
+class TeamRows(NamedTuple):
+    """What :func:`team_step` reads of ``n`` robots, one row each (float64 unless noted).
+
+    The robots' own observations (:class:`~corca_env.data_types.ObservationBatch`) and the
+    margins the controller derives from their fixed facts.
+
+    Attributes:
+        positions: ``(n, 2)`` world frame.
+        velocities: ``(n, 2)`` world frame.
+        headings: ``(n,)`` radians.
+        turn_rates: ``(n,)`` own turn rates now.
+        goals: ``(n, 2)``.
+        at_goal: ``(n,)`` bool.
+        robot_radii: ``(n,)`` bounding-disc radii (the wall clearance of a route).
+        plan_speeds: ``(n,)`` the speed limits C-ORCA plans with.
+        max_speeds: ``(n,)`` the drive's speed limits (they normalize ``v``).
+        max_turn_rates: ``(n,)`` the drive's turn-rate limits (they normalize ``w``).
+        max_accels: ``(n,)`` linear-acceleration bounds.
+        max_turn_accels: ``(n,)`` turn-acceleration bounds.
+        footprints: ``(n, 4)`` own footprint boxes.
+        radii: ``(n,)`` ORCA planning radii.
+        squeeze_radii: ``(n,)`` as :attr:`Team.squeeze_radii`.
+        squeeze_cuts: ``(n,)`` as :attr:`Team.squeeze_cuts`.
+        neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
+        counts: ``(n,)`` int64, valid neighbour rows.
+        walls_near: ``(n, W)`` bool, the known walls each robot routes round.
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    headings: np.ndarray
+    turn_rates: np.ndarray
+    goals: np.ndarray
+    at_goal: np.ndarray
+    robot_radii: np.ndarray
+    plan_speeds: np.ndarray
+    max_speeds: np.ndarray
+    max_turn_rates: np.ndarray
+    max_accels: np.ndarray
+    max_turn_accels: np.ndarray
+    footprints: np.ndarray
+    radii: np.ndarray
+    squeeze_radii: np.ndarray
+    squeeze_cuts: np.ndarray
+    neighbors: np.ndarray
+    counts: np.ndarray
+    walls_near: np.ndarray
+
+
+class StepSettings(NamedTuple):
+    """The fixed numbers of :func:`team_step`: ORCA's, goal seeking's and the drive's.
+
+    Attributes:
+        neighbor_dist: RVO2's neighbour distance.
+        max_neighbors: RVO2's neighbour count.
+        time_horizon: Robot-robot horizon, seconds.
+        time_horizon_obst: Wall horizon, seconds.
+        slowdown: Preferred speed falls linearly inside this remaining distance.
+        route: Steer along routes around the known wall ends.
+        engage: Routing starts within the ORCA radius plus this of a wall.
+        dt: Control step, seconds.
+        omni: Omnidirectional drive (else differential, with the close-quarters guards).
+    """
+
+    neighbor_dist: float
+    max_neighbors: int
+    time_horizon: float
+    time_horizon_obst: float
+    slowdown: float
+    route: bool
+    engage: float
+    dt: float
+    omni: bool
+
+
 @njit(cache=True)
-def corca_velocities_from_tuples(
-    team: tuple[np.ndarray, ...],
-    neighbors: np.ndarray,
-    counts: np.ndarray,
+def seek_preferences(rows: TeamRows, walls: np.ndarray, s: StepSettings) -> np.ndarray:
+    """Goal-seeking preferred velocities ``(n, 2)``, routed round the known wall ends if on.
+
+    Row for row what :func:`~corca_env.policies.orca.policy.seek_velocities` computes (the
+    same row functions), the route nodes one ORCA radius beyond the wall ends.
+    """
+    n = rows.positions.shape[0]
+    prefs = np.empty((n, 2))
+    for i in range(n):
+        px, py = rows.positions[i, 0], rows.positions[i, 1]
+        if s.route:
+            tx, ty, length = route_target(
+                rows.positions[i], rows.goals[i], walls, rows.walls_near[i], rows.radii[i],
+                rows.robot_radii[i], s.engage,
+            )  # fmt: skip
+            prefs[i, 0], prefs[i, 1] = seek_row(
+                tx - px, ty - py, rows.plan_speeds[i], length, s.slowdown
+            )
+        else:
+            dx, dy = rows.goals[i, 0] - px, rows.goals[i, 1] - py
+            prefs[i, 0], prefs[i, 1] = seek_row(
+                dx, dy, rows.plan_speeds[i], math.hypot(dx, dy), s.slowdown
+            )
+    return prefs
+
+
+@njit(cache=True)
+def step_rows(
+    rows: TeamRows, world: World, s: StepSettings, on: RuleFlags, c: RuleConstants, state: RuleState
+) -> tuple[np.ndarray, np.ndarray]:
+    """One C-ORCA team step: goal seeking, :func:`corca_velocities`, tracking, guards.
+
+    Returns:
+        ``(velocities (n, 2), actions (n, 2))``: the new world-frame velocities and the
+        normalized drive actions, guarded in close quarters on ``diff``.
+    """
+    r = rows
+    team = Team(
+        r.positions, r.velocities, r.goals, r.headings, r.at_goal,
+        seek_preferences(r, world.segments, s), r.plan_speeds, r.radii, r.squeeze_radii,
+        r.squeeze_cuts,
+    )  # fmt: skip
+    orca = OrcaSettings(s.neighbor_dist, s.max_neighbors, s.time_horizon, s.time_horizon_obst)
+    new = corca_velocities(team, r.neighbors, r.counts, world, orca, s.dt, on, c, state)
+    actions = np.empty_like(new)
+    for i in range(new.shape[0]):
+        actions[i, 0], actions[i, 1] = track_row(
+            new[i, 0], new[i, 1], r.headings[i], r.max_speeds[i], r.max_turn_rates[i],
+            r.max_turn_accels[i], s.dt, s.omni, TURN_IN_PLACE_RAD, HEADING_STEPS,
+        )  # fmt: skip
+    if not s.omni:
+        motion = Motion(
+            r.headings, r.turn_rates, r.max_accels, r.max_turn_accels, r.max_speeds,
+            r.max_turn_rates, r.footprints,
+        )  # fmt: skip
+        actions = guard_close_quarters(actions, new, motion, r.neighbors, r.counts, s.dt, on)
+    return new, actions
+
+
+@njit(cache=True)
+def team_step(
+    rows: tuple[np.ndarray, ...],
     world: tuple[np.ndarray, ...],
-    orca: tuple[float, int, float, float],
-    dt: float,
+    settings: tuple[float, int, float, float, float, bool, float, float, bool],
     on: tuple[bool, ...],
     c: tuple[float, ...],
     state: tuple[np.ndarray, ...],
-) -> np.ndarray:
-    """:func:`corca_velocities` with each named tuple passed as a plain one, in field order.
+    out: np.ndarray,
+) -> None:
+    """:func:`step_rows` with each named tuple passed as a plain one, in field order.
 
     numba types a named-tuple argument in Python, several microseconds per tuple and call; a
     plain tuple is typed in C. The named tuples are rebuilt here, inside the compiled code,
-    where that costs nothing; the state arrays are the caller's, updated in place.
+    where that costs nothing; the state arrays are the caller's, updated in place. Writes
+    the velocities to ``out[0]`` and the actions to ``out[1]`` (``(2, n, 2)``).
     """
-    return corca_velocities(
-        Team(*team), neighbors, counts, World(*world), OrcaSettings(*orca), dt, RuleFlags(*on),
+    new, actions = step_rows(
+        TeamRows(*rows), World(*world), StepSettings(*settings), RuleFlags(*on),
         RuleConstants(*c), RuleState(*state),
     )  # fmt: skip
+    out[0] = new
+    out[1] = actions

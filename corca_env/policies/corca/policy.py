@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from corca_env.data_types import ObservationBatch, RobotObservation
-from corca_env.policies.corca.kernel import Team, corca_velocities_from_tuples
+from corca_env.policies.corca.kernel import StepSettings, TeamRows, team_step
 from corca_env.policies.corca.params import CorcaParams
 from corca_env.policies.corca.rules.base import (
     RuleState,
@@ -17,12 +17,11 @@ from corca_env.policies.corca.rules.base import (
     flags,
     fresh_state,
 )
-from corca_env.policies.corca.rules.close_quarters import Motion, guard_close_quarters
 from corca_env.policies.corca.rules.passage import passages
 from corca_env.policies.corca.rules.squeeze import squeeze_margins
-from corca_env.policies.drive import velocities_to_actions
+from corca_env.policies.drive import check_drive
 from corca_env.policies.orca.lines import WallCache
-from corca_env.policies.orca.policy import planning_radius, seek_velocities
+from corca_env.policies.orca.policy import planning_radius
 
 Margins = tuple[np.ndarray, np.ndarray, np.ndarray]
 """ORCA radii, squeeze radii and squeeze cuts, one row per robot."""
@@ -50,13 +49,8 @@ class CorcaController:
 
     def __init__(self, params: CorcaParams) -> None:
         self.params = params
-        o = params.orca
-        # the kernel takes the fixed settings as plain tuples (see corca_velocities_from_tuples),
-        # the ORCA numbers in OrcaSettings' order
-        self._orca_plain = (
-            float(o.neighbor_dist), int(o.max_neighbors), float(o.time_horizon),
-            float(o.time_horizon_obst),
-        )  # fmt: skip
+        # the kernel takes the fixed settings as plain tuples (see kernel.team_step)
+        self._settings_of: tuple[tuple[Any, ...], tuple[Any, ...]] | None = None
         self._flags_plain = tuple(flags(params.rules))
         self._constants_plain = tuple(constants(params.thresholds))
         self._walls = WallCache()
@@ -84,33 +78,58 @@ class CorcaController:
             rows: Which rule-state rows the batch's rows are (``None``: all, in order), for
                 teams whose robots leave during the episode.
         """
+        return self._step(batch, rows)[0]
+
+    def act(self, batch: ObservationBatch, rows: np.ndarray | None = None) -> np.ndarray:
+        """Normalized actions ``(n, 2)``: :meth:`velocities`, tracked, guarded on ``diff``."""
+        return self._step(batch, rows)[1]
+
+    def _step(self, batch: ObservationBatch, rows: np.ndarray | None) -> np.ndarray:
+        """``(2, n, 2)``: the new velocities and their actions, in one compiled call."""
         state = self.state
         if rows is not None:
             state = RuleState(*(array[rows] for array in self.state))
         o = self.params.orca
         n = len(batch.agents)
         max_speeds = batch.max_speeds_mps if o.max_speed is None else np.full(n, o.max_speed)
-        dt_s = batch.dt_s
         radii, squeeze_radii, squeeze_cuts = self._margins(batch, max_speeds)
-        pref0s = seek_velocities(
-            o, batch.positions_world, batch.goals_world, max_speeds, radii, batch.radii_m,
-            batch.walls, batch.walls_near,
-        )  # fmt: skip
         obstacles = self._walls.get(batch.walls)
         segments = self._segments(batch.walls)
-        team = Team(
-            batch.positions_world, batch.velocities_world, batch.goals_world, batch.headings_rad,
-            batch.at_goal, pref0s, max_speeds, radii, squeeze_radii, squeeze_cuts,
+        team = TeamRows(
+            batch.positions_world, batch.velocities_world, batch.headings_rad,
+            batch.turn_rates_radps, batch.goals_world, batch.at_goal, batch.radii_m, max_speeds,
+            batch.max_speeds_mps, batch.max_turn_rates_radps, batch.max_accels_mps2,
+            batch.max_turn_accels_radps2, batch.footprints_body_m, radii, squeeze_radii,
+            squeeze_cuts, batch.neighbors, batch.neighbor_counts, batch.walls_near,
         )  # fmt: skip
         world = World(segments, obstacles.vertices, obstacles.links, self._passages(segments))
-        new = corca_velocities_from_tuples(
-            tuple(team), batch.neighbors, batch.neighbor_counts, tuple(world), self._orca_plain,
-            dt_s, self._flags_plain, self._constants_plain, tuple(state),
+        out = np.empty((2, n, 2))
+        team_step(
+            tuple(team), tuple(world), self._settings(batch), self._flags_plain,
+            self._constants_plain, tuple(state), out,
         )  # fmt: skip
         if rows is not None:
             for whole, part in zip(self.state, state, strict=True):
                 whole[rows] = part
-        return np.asarray(new)
+        return out
+
+    def _settings(self, batch: ObservationBatch) -> tuple[Any, ...]:
+        """The kernel's :class:`~.kernel.StepSettings` for this batch, as a plain tuple.
+
+        Kept while the drive, the control step and whether there are walls stay the same.
+        """
+        key = (batch.drive, batch.dt_s, len(batch.walls) > 0)
+        if self._settings_of is None or key != self._settings_of[0]:
+            check_drive(batch.drive)
+            o = self.params.orca
+            settings = StepSettings(
+                float(o.neighbor_dist), int(o.max_neighbors), float(o.time_horizon),
+                float(o.time_horizon_obst), float(o.slowdown_dist_m),
+                bool(o.route_around_walls and len(batch.walls) > 0), float(o.route_engage_m),
+                float(batch.dt_s), batch.drive == "omni",
+            )  # fmt: skip
+            self._settings_of = (key, tuple(settings))
+        return self._settings_of[1]
 
     def _margins(self, batch: ObservationBatch, max_speeds: np.ndarray) -> Margins:
         """ORCA radii, squeeze radii and squeeze cuts of the batch's robots.
@@ -152,30 +171,6 @@ class CorcaController:
             self._gaps = passages(segments)
             self._gaps_of = segments
         return self._gaps
-
-    def act(self, batch: ObservationBatch, rows: np.ndarray | None = None) -> np.ndarray:
-        """Normalized actions ``(n, 2)``: :meth:`velocities`, tracked, guarded on ``diff``."""
-        velocities = self.velocities(batch, rows)
-        actions = velocities_to_actions(
-            velocities,
-            batch.headings_rad,
-            batch.max_speeds_mps,
-            batch.max_turn_rates_radps,
-            batch.max_turn_accels_radps2,
-            batch.dt_s,
-            batch.drive,
-        )
-        if batch.drive != "diff":
-            return actions
-        motion = Motion(
-            batch.headings_rad, batch.turn_rates_radps, batch.max_accels_mps2,
-            batch.max_turn_accels_radps2, batch.max_speeds_mps, batch.max_turn_rates_radps,
-            batch.footprints_body_m,
-        )  # fmt: skip
-        return guard_close_quarters(
-            self.params.rules, actions, velocities, motion, batch.neighbors,
-            batch.neighbor_counts, batch.dt_s,
-        )  # fmt: skip
 
 
 class CorcaPolicy:

@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from corca_env.policies.corca.params import RuleSwitches
+from corca_env.policies.corca.rules.base import RuleFlags
 
 SWEEP_SAMPLES = 4
 """Headings checked along a turn (its end and evenly before it)."""
@@ -209,48 +209,23 @@ def guard_brakes(
     return out
 
 
+@njit(cache=True)
 def guard_close_quarters(
-    rules: RuleSwitches,
     actions: np.ndarray,
     velocities: np.ndarray,
     motion: Motion,
     neighbors: np.ndarray,
     counts: np.ndarray,
     dt: float,
+    on: RuleFlags,
 ) -> np.ndarray:
     """``diff`` actions ``(n, 2)`` through the switched-on guards.
 
     The turn guard first (it may replace a turn by a move along the axis), then the brake guard
-    (which caps that move too). Arguments as in :func:`guard_turns`.
+    (which caps that move too). Arguments as in :func:`guard_turns`; ``on`` the rule switches.
     """
-    plain = tuple(motion)  # a plain tuple: numba types a named one several times slower
-    if rules.turn_guard:
-        actions = _guard_turns(actions, velocities, plain, neighbors, counts, dt)
-    if rules.brake_guard:
-        actions = _guard_brakes(actions, plain, neighbors, counts, dt)
+    if on.turn_guard:
+        actions = guard_turns(actions, velocities, motion, neighbors, counts, dt)
+    if on.brake_guard:
+        actions = guard_brakes(actions, motion, neighbors, counts, dt)
     return actions
-
-
-@njit(cache=True)
-def _guard_turns(
-    actions: np.ndarray,
-    velocities: np.ndarray,
-    motion: tuple[np.ndarray, ...],
-    neighbors: np.ndarray,
-    counts: np.ndarray,
-    dt: float,
-) -> np.ndarray:
-    """:func:`guard_turns` with ``motion`` as a plain tuple in :class:`Motion` order."""
-    return guard_turns(actions, velocities, Motion(*motion), neighbors, counts, dt)
-
-
-@njit(cache=True)
-def _guard_brakes(
-    actions: np.ndarray,
-    motion: tuple[np.ndarray, ...],
-    neighbors: np.ndarray,
-    counts: np.ndarray,
-    dt: float,
-) -> np.ndarray:
-    """:func:`guard_brakes` with ``motion`` as a plain tuple in :class:`Motion` order."""
-    return guard_brakes(actions, Motion(*motion), neighbors, counts, dt)
