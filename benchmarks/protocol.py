@@ -36,9 +36,23 @@ def _timed(name: str, totals: dict[str, float], fn: Callable[..., Any]) -> Calla
     return wrapper
 
 
+def _run(env: Any, policy: str, seed: int) -> None:
+    """One whole episode of ``policy`` on ``env`` (untimed)."""
+    env.reset(seed=seed)
+    team = make_team(policy)
+    team.reset(dict(zip(env.agents, policy_seeds(seed, len(env.agents)), strict=True)))
+    while env.agents:
+        env.step_array(team.act_batch(env.observation_batch()))
+
+
 def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]:
-    """Microseconds per control step spent in each phase of one profiled roaming episode."""
+    """Microseconds per control step spent in each phase of one profiled roaming episode.
+
+    A short untimed episode first loads the compiled kernels (a fresh process reads them from
+    numba's cache on first call, which would otherwise count as step time).
+    """
     totals: dict[str, float] = defaultdict(float)
+    _run(corca_env.parallel_env("roaming", duration_s=10.0), policy, seed)
     env = corca_env.parallel_env("roaming", duration_s=duration_s)
     env.reset(seed=seed)
     core = env.core
