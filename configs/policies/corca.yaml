@@ -48,6 +48,7 @@ thresholds:
                                # priority counts robots within it too
   lane_width_max_m: 4.0        # free width (to the known walls) below which a robot is in a
                                # corridor: lane a quarter width from the left wall, >= own radius
+  lane_ahead_m: 3.0            # a lane also needs the corridor to go on this far ahead (0: off)
   left_turn_deg: 30.0         # measured: 20-30 deg broke standoffs, 5-10 deg did nothing
   block_speed_mps: 0.05       # own speed and ORCA's answer below this: blocked
   block_range_m: 0.5          # ... by a robot ahead within radii + this

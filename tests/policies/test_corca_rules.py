@@ -13,7 +13,7 @@ from corca_env.policies.base import Policy
 from corca_env.policies.corca import CorcaParams, CorcaPolicy, RuleSwitches, RuleThresholds
 from corca_env.policies.corca import rules as r
 from corca_env.policies.corca.kernel import responsibilities
-from corca_env.policies.corca.rules.base import Neighborhood
+from corca_env.policies.corca.rules.base import Neighborhood, RuleConstants
 from corca_env.policies.corca.rules.keep_left import lane_velocity
 from corca_env.policies.corca.rules.overtaking import overtakers
 from corca_env.policies.corca.rules.recovery import compass_yields
@@ -158,14 +158,39 @@ def test_keep_left_lane_hugs_the_left_wall_of_a_corridor_while_oncoming_robots_a
 def test_lane_centre_is_a_quarter_width_from_the_left_wall_but_at_least_the_own_radius() -> None:
     from corca_env.policies.corca.rules.keep_left import lane_shift
 
-    def shift(y: float, half_width: float, radius: float = 0.558) -> float:
+    def shift(y: float, half_width: float, need: float = 0.0, radius: float = 0.558) -> float:
         nb = view(np.zeros((0, 2)), position=np.array([0.0, y]), radius=radius)
-        return lane_shift(nb, corridor(half_width), C)
+        return lane_shift(nb, corridor(half_width), C, need)
 
     assert shift(-0.4, 1.5) == pytest.approx(1.9 - 0.75)  # 3 m: a quarter width, 0.75 m
     assert shift(-0.4, 1.0) == pytest.approx(1.4 - 0.558)  # 2 m: the radius, hugging the wall
     assert shift(0.0, 0.6) == pytest.approx(0.6 - 0.558)  # a doorway 1.2 m wide: near its middle
     assert shift(0.0, 2.5) == 0.0  # 5 m: open space, no lane
+    # two lanes of diff-drive P3-ATs (ORCA radius 0.558, the other seen 0.438 + 0.05) need
+    # 2 x 0.558 + 1.046 = 2.162 m: none in 2.0 m, one in 2.2 m
+    assert shift(-0.4, 1.0, need=2.162) == 0.0
+    assert shift(-0.4, 1.1, need=2.162) == pytest.approx(1.5 - 0.558)
+
+
+def test_a_lane_needs_the_corridor_to_go_on_ahead() -> None:
+    from corca_env.policies.corca.rules.keep_left import corridor_ahead, in_corridor
+
+    # a 3 m corridor along x from -20 to 0 that opens into a room (walls 6 m apart) beyond x = 0
+    walls = np.array([
+        [-20.0, -1.5, 0.0, -1.5], [-20.0, 1.5, 0.0, 1.5],
+        [0.0, -1.5, 0.0, -3.0], [0.0, 1.5, 0.0, 3.0],
+        [0.0, -3.0, 10.0, -3.0], [0.0, 3.0, 10.0, 3.0],
+    ])  # fmt: skip
+    ahead = C._replace(lane_ahead_m=3.0)
+
+    def at(x: float, c: RuleConstants = ahead) -> tuple[bool, bool]:
+        nb = view(np.zeros((0, 2)), position=np.array([x, 0.0]))
+        return corridor_ahead(nb, walls, c), in_corridor(nb, walls, c)
+
+    assert at(-10.0) == (True, True)  # deep in the corridor
+    assert at(-2.0) == (False, False)  # 2 m before its mouth: the room lies 3 m ahead
+    assert at(5.0) == (False, False)  # in the room: 6 m wide, open space
+    assert at(-2.0, C._replace(lane_ahead_m=0.0)) == (True, True)  # no look ahead
 
 
 def test_a_robot_merging_left_waits_for_the_one_in_its_lane_who_is_ahead() -> None:

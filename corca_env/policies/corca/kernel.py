@@ -119,7 +119,8 @@ def shape_preference(
         pref = keep_left.keep_left(nb, pref, goal, walls, c)
     passing = np.zeros(nb.rel_pos.shape[0], dtype=np.bool_)
     if on.overtaking:
-        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, on.keep_left, c)
+        follow = on.keep_left and keep_left.in_corridor(nb, walls, c)
+        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, follow, c)
     if on.left_turn:
         pref = left_turn.turn_left(nb, pref, passing, time_horizon, c)
     return pref

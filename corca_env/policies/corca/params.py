@@ -17,7 +17,9 @@ class RuleSwitches:
 
     Attributes:
         right_priority: Yield (take the larger share) to a conflicting robot on the right.
-        keep_left: Follow a lane to the left of the straight line to the goal when others are near.
+        keep_left: In a corridor wide enough for two lanes, keep to the lane on the left of
+            travel while a robot comes head-on; in any corridor, follow a robot ahead that
+            cannot be passed (:mod:`.rules.keep_left`).
         overtaking: Pass a slower robot ahead by a lane change to the right (to the left where
             only the left has room); the overtaken keeps left, does not speed up and takes the
             larger share.
@@ -82,6 +84,9 @@ class RuleThresholds:
             passage priority counts only robots within it.
         lane_width_max_m: Free width across the direction of travel (to the known walls) below
             which the robot is in a corridor and keeps left; wider is open space, no lane.
+        lane_ahead_m: A lane also needs the corridor to go on this far ahead (the free width
+            there below ``lane_width_max_m`` too): at a junction or the mouth of a corridor
+            there is no lane (0: no such check).
         left_turn_deg: Leftward rotation of the preferred velocity while it is in conflict.
         block_speed_mps: Own speed and ORCA's new speed below this, with somewhere to go, is
             "blocked".
@@ -116,6 +121,7 @@ class RuleThresholds:
     lane_lookahead_m: float = 1.5
     lane_range_m: float = 3.0
     lane_width_max_m: float = 4.0
+    lane_ahead_m: float = 3.0
     left_turn_deg: float = 30.0
     block_speed_mps: float = 0.05
     block_range_m: float = 0.5

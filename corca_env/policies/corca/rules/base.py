@@ -68,6 +68,7 @@ class RuleConstants(NamedTuple):
     lane_lookahead_m: float
     lane_range_m: float
     lane_width_max_m: float
+    lane_ahead_m: float
     left_turn_rad: float
     block_speed_mps: float
     block_range_m: float
@@ -230,6 +231,7 @@ def constants(th: RuleThresholds) -> RuleConstants:
         lane_lookahead_m=th.lane_lookahead_m,
         lane_range_m=th.lane_range_m,
         lane_width_max_m=th.lane_width_max_m,
+        lane_ahead_m=th.lane_ahead_m,
         left_turn_rad=math.radians(th.left_turn_deg),
         block_speed_mps=th.block_speed_mps,
         block_range_m=th.block_range_m,

@@ -4,11 +4,14 @@ The lane comes from the known walls near the robot: across its direction of trav
 the free width (:func:`~.base.free_distance` to the left and to the right, up to
 ``lane_width_max_m``; wider is open space, where there is no lane). The lane's centre lies a
 quarter of that width from the left wall (the middle of the left half), but never closer to it
-than the own ORCA radius, and never beyond the middle: in a corridor two bounding discs wide the
-lane hugs the left wall, in a 1.2 m doorway it lies 0.04 m left of the middle. Oncoming robots
-keep to their left, so the two directions pass in separate lanes; a robot that still has to
-merge left waits for the one in its lane beside it (:func:`merge_speed`), and an overtake target
-with no room to pass on either side is followed, not overtaken
+than the own ORCA radius, and never beyond the middle. There is a lane only where two fit (the
+own ORCA disc and the oncoming robot's, each its radius from its left wall, a combined radius
+apart: 2.16 m for two P3-ATs on ``diff``; narrower, the robots pass in single file or not at
+all) and where the corridor goes on ``lane_ahead_m`` ahead, so that the lanes end before a
+junction or the mouth of a corridor, where the crossing rules decide. Oncoming robots keep to
+their left, so the two directions pass in separate lanes; a robot that still has to merge left
+waits for the one in its lane beside it (:func:`merge_speed`), and in a corridor an overtake
+target with no room to pass on either side is followed, not overtaken
 (:func:`~.overtaking.overtake_side`). The lane fades out over the last ``2 * lane_lookahead_m``
 to the goal, so it ends at the goal itself.
 """
@@ -68,33 +71,73 @@ def lane_velocity(
 
 
 @njit(cache=True)
-def oncoming_near(nb: Neighborhood, c: RuleConstants) -> bool:
-    """Whether a robot coming head-on is closer than ``lane_range_m``."""
+def oncoming_combined(nb: Neighborhood, c: RuleConstants) -> float:
+    """Largest combined radius of a robot coming head-on closer than ``lane_range_m`` (0: none).
+
+    With ``lane_range_m`` 0 (a lane in every corridor) a robot like oneself stands in for it.
+    """
+    if c.lane_range_m <= 0.0:
+        return 2.0 * nb.radius
+    largest = 0.0
     for j in range(nb.rel_pos.shape[0]):
         near = math.hypot(nb.rel_pos[j, 0], nb.rel_pos[j, 1]) < c.lane_range_m
         if nb.rel[j, HEAD_ON] and near:
-            return True
-    return False
+            largest = max(largest, nb.combined[j])
+    return largest
 
 
 @njit(cache=True)
-def lane_shift(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> float:
-    """How far left (negative: right) of the robot its lane's centre lies; 0 in open space.
+def free_sides(
+    point: np.ndarray, direction: np.ndarray, walls: np.ndarray, reach: float
+) -> tuple[float, float]:
+    """Free distance from ``point`` to the walls on the left and on the right of ``direction``."""
+    left = np.array([-direction[1], direction[0]])
+    return free_distance(point, left, walls, reach), free_distance(point, -left, walls, reach)
+
+
+@njit(cache=True)
+def lane_shift(nb: Neighborhood, walls: np.ndarray, c: RuleConstants, need: float) -> float:
+    """How far left (negative: right) of the robot its lane's centre lies; 0 without a lane.
+
+    There is a lane where the free width across the direction of travel is below
+    ``lane_width_max_m`` (wider is open space) and at least ``need``, the width two lanes take.
 
     Args:
         nb: The robot's view (position, direction of travel, ORCA radius).
         walls: ``(m, 4)`` known wall segments.
         c: Rule thresholds (``lane_width_max_m``).
+        need: Least free width with a lane.
     """
-    left = np.array([-nb.direction[1], nb.direction[0]])
     reach = c.lane_width_max_m
-    to_left = free_distance(nb.position, left, walls, reach)
-    to_right = free_distance(nb.position, -left, walls, reach)
+    to_left, to_right = free_sides(nb.position, nb.direction, walls, reach)
     width = to_left + to_right
-    if to_left >= reach or to_right >= reach or width >= reach:
+    if to_left >= reach or to_right >= reach or width >= reach or width < need:
         return 0.0
     wanted = min(max(0.25 * width, nb.radius), 0.5 * width)
     return to_left - wanted
+
+
+@njit(cache=True)
+def corridor_ahead(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> bool:
+    """Whether the corridor goes on ``lane_ahead_m`` ahead (free width below the lane maximum).
+
+    The point ahead is taken only as far as the walls let the robot see along its direction of
+    travel; ``lane_ahead_m`` 0 always answers yes.
+    """
+    if c.lane_ahead_m <= 0.0:
+        return True
+    d = nb.direction
+    ahead = free_distance(nb.position, d, walls, c.lane_ahead_m)
+    point = np.array([nb.position[0] + d[0] * ahead, nb.position[1] + d[1] * ahead])
+    to_left, to_right = free_sides(point, d, walls, c.lane_width_max_m)
+    return to_left + to_right < c.lane_width_max_m
+
+
+@njit(cache=True)
+def in_corridor(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> bool:
+    """Whether the robot is in a corridor: narrower than ``lane_width_max_m`` here and ahead."""
+    to_left, to_right = free_sides(nb.position, nb.direction, walls, c.lane_width_max_m)
+    return to_left + to_right < c.lane_width_max_m and corridor_ahead(nb, walls, c)
 
 
 @njit(cache=True)
@@ -111,10 +154,13 @@ def keep_left(
     last ``2 * lane_lookahead_m`` to the goal); the speed stays ``|pref|``.
     """
     speed = math.hypot(pref[0], pref[1])
-    if speed == 0.0 or (c.lane_range_m > 0.0 and not oncoming_near(nb, c)):
+    oncoming = oncoming_combined(nb, c)
+    if speed == 0.0 or oncoming == 0.0:
         return pref
-    shift = lane_shift(nb, walls, c)
-    if shift == 0.0:
+    # two lanes: each robot its ORCA radius (the other's taken as the own) from its left wall,
+    # and the two a combined radius apart
+    shift = lane_shift(nb, walls, c, 2.0 * nb.radius + oncoming)
+    if shift == 0.0 or not corridor_ahead(nb, walls, c):
         return pref
     to_goal = math.hypot(goal[0] - nb.position[0], goal[1] - nb.position[1])
     shift *= min(1.0, to_goal / (2.0 * c.lane_lookahead_m))

@@ -83,9 +83,9 @@ def overtake_side(
     obstacle and is passed on the side the robot already is on. Either way the other side is
     taken when only it leaves the room a passing disc needs against the known walls
     (``combined + radius`` from the target's centre), so a robot parked off-centre in a corridor
-    is passed where it can be passed at all. With ``follow`` (keep-left on), a target that
-    leaves the room on neither side is not overtaken (0): the robot falls in behind it in its
-    lane. ``walls`` are ``(m, 4)`` segments.
+    is passed where it can be passed at all. With ``follow`` (keep-left on, in a corridor), a
+    target that leaves the room on neither side is not overtaken (0): the robot falls in behind
+    it in its lane. ``walls`` are ``(m, 4)`` segments.
     """
     j = nearest(nb.rel_pos, passing)
     target = nb.position + nb.rel_pos[j]
