@@ -1,11 +1,11 @@
 """Per-step cost of the env loops, this checkout against another one, back to back.
 
 Exports ``--against`` (a git revision, default ``HEAD~1``) to a temporary folder and times, in
-fresh subprocesses of this interpreter alternating old and new, five loops of 8 robots: the
+fresh subprocesses of this interpreter alternating old and new, six loops of 8 robots: the
 README quick start on ``roaming`` (PettingZoo dicts, ORCA team), the array path
-(``observation_batch`` + ORCA team + ``step_array``), the same with the C-ORCA team,
-``step_array`` alone with zero actions, and
-the training runner's copy (``CopyRunner.step``, SB3's side of the env, random actions on
+(``observation_batch`` + ORCA team + ``step_array``), the same with the C-ORCA team, the
+C-ORCA team alone over one episode's recorded batches, ``step_array`` alone with zero actions,
+and the training runner's copy (``CopyRunner.step``, SB3's side of the env, random actions on
 ``random_arena``; agent-steps/s = 8e6 / us).
 Prints microseconds per step (best of ``--repeats``) and new / old ratios; ``--clock cpu`` times
 the process's CPU time instead of the wall clock (steadier while other work shares the machine).
@@ -57,6 +57,19 @@ def corca_arrays():
     while env.agents:
         env.step_array(corca.act_batch(env.observation_batch()))
 
+recorded = []
+
+def corca_policy():  # act_batch alone, over one episode's batches (recorded on first call)
+    if not recorded:
+        env.reset(seed=0)
+        corca.reset({a: 0 for a in env.agents})
+        while env.agents:
+            recorded.append(env.observation_batch())
+            env.step_array(corca.act_batch(recorded[-1]))
+    corca.reset({a: 0 for a in recorded[0].agents})
+    for batch in recorded:
+        corca.act_batch(batch)
+
 def bare():
     env.reset(seed=0)
     zeros = np.zeros((env.num_robots, 2))
@@ -77,7 +90,8 @@ def training():
 
 out = {}
 for name, loop in (("quick start (dicts + ORCA)", dicts), ("arrays + ORCA", arrays),
-                   ("arrays + C-ORCA", corca_arrays), ("step_array alone", bare),
+                   ("arrays + C-ORCA", corca_arrays), ("C-ORCA policy alone", corca_policy),
+                   ("step_array alone", bare),
                    ("training copy (random actions)", training)):
     loop()  # warm-up: compiled kernels loaded
     start = clock()
