@@ -9,8 +9,12 @@ Quick start::
     single = corca_env.gym_env("crossing", others="orca")  # Gymnasium: corca/crossing-single-v0
 """
 
-from corca_env.config import ConfigError, EnvConfig
-from corca_env.envs import (
+from corca_env.kernel_cache import configure as _configure_kernel_cache
+
+_configure_kernel_cache()  # before any kernel is defined (corca_env.kernel_cache says why)
+
+from corca_env.config import ConfigError, EnvConfig  # noqa: E402
+from corca_env.envs import (  # noqa: E402
     CorcaParallelEnv,
     config_from_file,
     env,
@@ -19,8 +23,8 @@ from corca_env.envs import (
     parallel_env,
     resolve_config,
 )
-from corca_env.envs.single_agent import gym_env, register_envs
-from corca_env.scenarios import scenario_names
+from corca_env.envs.single_agent import gym_env, register_envs  # noqa: E402
+from corca_env.scenarios import scenario_names  # noqa: E402
 
 register_envs(scenario_names())
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import difflib
 import json
-import os
 import sys
 from collections.abc import Sequence
 from dataclasses import replace
@@ -18,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import yaml
 
+from corca_env import kernel_cache
 from corca_env.config import ConfigError, configs_dir, unknown_choice_error
 
 if TYPE_CHECKING:
@@ -56,24 +56,12 @@ def _notice(message: str) -> None:
 
 
 def kernels_cached(root: Path = PACKAGE) -> bool:
-    """Whether numba has cached compiled kernels for this package (else the first run compiles).
+    """Whether numba has cached compiled kernels for this source (else the first run compiles).
 
-    Looks for numba's index files (``*.nbi``) beside the sources, in ``NUMBA_CACHE_DIR`` and in
-    the user-wide cache, newer than the source they index.
+    Looks for numba's index files (``*.nbi``) in the package's keyed cache folder
+    (:func:`corca_env.kernel_cache.directory`).
     """
-    places = [root]
-    for base in (os.environ.get("NUMBA_CACHE_DIR"), Path.home() / ".cache" / "numba"):
-        if base:
-            places.append(Path(base) / str(root.resolve()).lstrip(os.sep))
-    for place in places:
-        for index in place.rglob("*.nbi"):
-            source = root / index.parent.relative_to(place)
-            if index.parent.name == "__pycache__":
-                source = source.parent
-            source = source / f"{index.name.split('.', 1)[0]}.py"
-            if source.exists() and index.stat().st_mtime >= source.stat().st_mtime:
-                return True
-    return False
+    return any(kernel_cache.directory(root).rglob("*.nbi"))
 
 
 def _compile_notice() -> None:

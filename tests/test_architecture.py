@@ -7,7 +7,7 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "corca_env"
 RANK = {
-    "config": 0, "data_types": 0, "geometry": 0, "atomic": 0,
+    "config": 0, "data_types": 0, "geometry": 0, "atomic": 0, "kernel_cache": 0,
     "physics": 1, "scenarios": 1, "metrics": 1,
     "sensors": 2, "policies": 2,
     "sim": 3,

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from corca_env import cli
+from corca_env import cli, kernel_cache
 from corca_env.evaluation import runner
 
 TINY = ["--scenario", "crossing", "--policy", "goal_seek", "--episodes", "2", "--duration-s", "2"]
@@ -187,18 +187,16 @@ def test_notices_cover_the_plots_and_the_video(
 
 
 def test_kernel_cache_detection(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("HOME", str(tmp_path / "home"))
-    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cache"))
     root = tmp_path / "pkg"
-    (root / "sub" / "__pycache__").mkdir(parents=True)
-    source = root / "sub" / "kernels.py"
-    source.write_text("x = 1\n")
+    (root / "sub").mkdir(parents=True)
+    (root / "sub" / "kernels.py").write_text("x = 1\n")
     assert not cli.kernels_cached(root)
-    index = root / "sub" / "__pycache__" / "kernels.fast-3.py311.nbi"
-    index.write_bytes(b"")
-    os.utime(source, (1, 1))  # the index is newer than its source
+    folder = kernel_cache.directory(root) / "sub_0123"
+    folder.mkdir(parents=True)
+    (folder / "kernels.fast-3.py311.nbi").write_bytes(b"")
     assert cli.kernels_cached(root)
-    os.utime(index, (0, 0))  # an edited source invalidates its cache
+    (root / "sub" / "kernels.py").write_text("x = 2\n")  # an edited source: another folder
     assert not cli.kernels_cached(root)
 
 
