@@ -47,10 +47,11 @@ IGNORED: set[str] = set()
 
 
 POLICY_PARAMS: dict[str, dict[str, Any]] = {}
-ENV_OVERRIDES: dict[str, Any] = {}
-"""Env config overrides for every run (``--env``: e.g. the omni drive or sonar perception)."""
 """Parameters per policy name (``--params``: e.g. a rule switched off, to show it restores the old
 behaviour)."""
+
+ENV_OVERRIDES: dict[str, Any] = {}
+"""Env config overrides for every run (``--env``: e.g. the omni drive or sonar perception)."""
 
 
 def run(scenario: str, policy: str, seed: int, **overrides: Any) -> tuple[str, dict[str, Any]]:
