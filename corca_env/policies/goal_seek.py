@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 
 from corca_env.data_types import RobotObservation
 from corca_env.policies.drive import velocity_to_action
-from corca_env.policies.routing import route_targets
+from corca_env.policies.routing import route_target, route_targets
 
 
 def preferred_velocity(
@@ -63,6 +63,34 @@ def seek_row(
     if remaining < slowdown:
         speed = max_speed * remaining / max(slowdown, 1e-300)
     return dx * (speed / dist), dy * (speed / dist)
+
+
+@njit(cache=True)
+def seek_or_route_row(
+    position: np.ndarray,
+    goal: np.ndarray,
+    walls: np.ndarray,
+    near: np.ndarray,
+    offset: float,
+    clearance: float,
+    engage: float,
+    speed: float,
+    slowdown: float,
+    route: bool,
+) -> tuple[float, float]:
+    """One robot's goal-seeking preferred velocity, towards its route target when ``route``.
+
+    :func:`seek_row` straight to the goal, or towards
+    :func:`~corca_env.policies.routing.route_target` (nodes ``offset`` beyond the ends of the
+    known ``walls`` where ``near``, segments in view keeping ``clearance``, routing from
+    ``offset + engage``) slowing over the route's length: the row law of the team kernels.
+    """
+    px, py = position[0], position[1]
+    if route:
+        tx, ty, length = route_target(position, goal, walls, near, offset, clearance, engage)
+        return seek_row(tx - px, ty - py, speed, length, slowdown)
+    dx, dy = goal[0] - px, goal[1] - py
+    return seek_row(dx, dy, speed, math.hypot(dx, dy), slowdown)
 
 
 @njit(cache=True)

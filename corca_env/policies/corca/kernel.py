@@ -42,8 +42,7 @@ from corca_env.policies.corca.rules.base import (
 )
 from corca_env.policies.corca.rules.close_quarters import Motion, guard_close_quarters
 from corca_env.policies.drive import HEADING_STEPS, TURN_IN_PLACE_RAD, track_row
-from corca_env.policies.goal_seek import seek_row
-from corca_env.policies.routing import route_target
+from corca_env.policies.goal_seek import seek_or_route_row
 
 
 class Team(NamedTuple):
@@ -339,26 +338,16 @@ class StepSettings(NamedTuple):
 def seek_preferences(rows: TeamRows, walls: np.ndarray, s: StepSettings) -> np.ndarray:
     """Goal-seeking preferred velocities ``(n, 2)``, routed round the known wall ends if on.
 
-    Row for row what :func:`~corca_env.policies.orca.policy.seek_velocities` computes (the
-    same row functions), the route nodes one ORCA radius beyond the wall ends.
+    :func:`~corca_env.policies.goal_seek.seek_or_route_row` per row, as ORCA's team kernel,
+    the route nodes one ORCA radius beyond the wall ends.
     """
-    n = rows.positions.shape[0]
-    prefs = np.empty((n, 2))
-    for i in range(n):
-        px, py = rows.positions[i, 0], rows.positions[i, 1]
-        if s.route:
-            tx, ty, length = route_target(
-                rows.positions[i], rows.goals[i], walls, rows.walls_near[i], rows.radii[i],
-                rows.robot_radii[i], s.engage,
-            )  # fmt: skip
-            prefs[i, 0], prefs[i, 1] = seek_row(
-                tx - px, ty - py, rows.plan_speeds[i], length, s.slowdown
-            )
-        else:
-            dx, dy = rows.goals[i, 0] - px, rows.goals[i, 1] - py
-            prefs[i, 0], prefs[i, 1] = seek_row(
-                dx, dy, rows.plan_speeds[i], math.hypot(dx, dy), s.slowdown
-            )
+    r = rows
+    prefs = np.empty((r.positions.shape[0], 2))
+    for i in range(r.positions.shape[0]):
+        prefs[i, 0], prefs[i, 1] = seek_or_route_row(
+            r.positions[i], r.goals[i], walls, r.walls_near[i], r.radii[i], r.robot_radii[i],
+            s.engage, r.plan_speeds[i], s.slowdown, s.route,
+        )  # fmt: skip
     return prefs
 
 

@@ -12,16 +12,14 @@ the bit; one call instead of five keeps the policy's cost near its kernel's.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from corca_env.policies.drive import HEADING_STEPS, TURN_IN_PLACE_RAD, track_row
-from corca_env.policies.goal_seek import seek_row
+from corca_env.policies.goal_seek import seek_or_route_row
 from corca_env.policies.orca.velocity import compute_new_velocity
-from corca_env.policies.routing import route_target
 
 
 class TeamRows(NamedTuple):
@@ -147,14 +145,11 @@ def team_velocities_and_actions(
             radius = radius + (speed * dt if diff_extra < 0.0 else diff_extra)
         if prefs.shape[0] > 0:
             pref[0], pref[1] = prefs[i, 0], prefs[i, 1]
-        elif route:
-            tx, ty, length = route_target(
-                positions[i], goals[i], walls, walls_near[i], radius, radii[i], engage
-            )
-            pref[0], pref[1] = seek_row(tx - px, ty - py, speed, length, slowdown)
         else:
-            dx, dy = goals[i, 0] - px, goals[i, 1] - py
-            pref[0], pref[1] = seek_row(dx, dy, speed, math.hypot(dx, dy), slowdown)
+            pref[0], pref[1] = seek_or_route_row(
+                positions[i], goals[i], walls, walls_near[i], radius, radii[i], engage, speed,
+                slowdown, route,
+            )  # fmt: skip
         count = counts[i]
         neighbors = perceived[i, :count].copy()
         for k in range(count):
