@@ -109,17 +109,17 @@ def shape_preference(
     """
     speed = math.hypot(pref0[0], pref0[1])
     overtaken = bool(overtaken_by.any())
+    corridor = on.keep_left and keep_left.in_corridor(nb, walls, c)
     pref = pref0.copy()
     if overtaken:
         pref = keep_left.lane_velocity(
             nb.position, lane_start, goal, c.lane_offset_m, c.lane_lookahead_m, speed
         )
     elif on.keep_left:
-        pref = keep_left.keep_left(nb, pref, goal, walls, c)
+        pref = keep_left.keep_left(nb, pref, goal, walls, corridor, c)
     passing = np.zeros(nb.rel_pos.shape[0], dtype=np.bool_)
     if on.overtaking:
-        follow = on.keep_left and keep_left.in_corridor(nb, walls, c)
-        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, follow, c)
+        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, corridor, c)
     if on.left_turn:
         pref = left_turn.turn_left(nb, pref, passing, time_horizon, c)
     return pref

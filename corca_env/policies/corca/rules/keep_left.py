@@ -146,21 +146,23 @@ def keep_left(
     pref: np.ndarray,
     goal: np.ndarray,
     walls: np.ndarray,
+    corridor: bool,
     c: RuleConstants,
 ) -> np.ndarray:
     """``pref`` steered into the lane on the left of travel while an oncoming robot is near.
 
     The target is ``lane_lookahead_m`` ahead, shifted by :func:`lane_shift` (faded out over the
-    last ``2 * lane_lookahead_m`` to the goal); the speed stays ``|pref|``.
+    last ``2 * lane_lookahead_m`` to the goal); the speed stays ``|pref|``. ``corridor`` is
+    :func:`in_corridor` of this view (the caller's, which the follow rule reads too).
     """
     speed = math.hypot(pref[0], pref[1])
     oncoming = oncoming_combined(nb, c)
-    if speed == 0.0 or oncoming == 0.0:
+    if speed == 0.0 or oncoming == 0.0 or not corridor:
         return pref
     # two lanes: each robot its ORCA radius (the other's taken as the own) from its left wall,
     # and the two a combined radius apart
     shift = lane_shift(nb, walls, c, 2.0 * nb.radius + oncoming)
-    if shift == 0.0 or not corridor_ahead(nb, walls, c):
+    if shift == 0.0:
         return pref
     to_goal = math.hypot(goal[0] - nb.position[0], goal[1] - nb.position[1])
     shift *= min(1.0, to_goal / (2.0 * c.lane_lookahead_m))
