@@ -26,8 +26,6 @@ if TYPE_CHECKING:
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
 """The benchmark scripts of a source checkout (``corca bench NAME`` runs ``NAME.py``)."""
 
-PACKAGE = Path(__file__).resolve().parent
-
 
 def package_version() -> str:
     """The installed distribution's version, or the package's own when run from a checkout."""
@@ -55,7 +53,7 @@ def _notice(message: str) -> None:
     print(f"corca: {message}", file=sys.stderr, flush=True)
 
 
-def kernels_cached(root: Path = PACKAGE) -> bool:
+def kernels_cached(root: Path = kernel_cache.PACKAGE) -> bool:
     """Whether numba has cached compiled kernels for this source (else the first run compiles).
 
     Looks for numba's index files (``*.nbi``) in the package's keyed cache folder
