@@ -70,11 +70,16 @@ def test_a_refused_turn_becomes_a_move_along_the_own_axis() -> None:
     assert on == [0.5, 0.0]
 
 
-def braked(speed_mps: float, *neighbours: tuple[float, float]) -> float:
-    """The brake guard's speed (m/s) for a robot at the origin heading +x, wanting ``speed``."""
+def braked(
+    speed_mps: float, *neighbours: tuple[float, float], velocity: tuple[float, float] = (0.0, 0.0)
+) -> float:
+    """The brake guard's speed (m/s) for a robot at the origin heading +x, wanting ``speed``.
+
+    Every neighbour moves at ``velocity`` (world frame, m/s).
+    """
     table = np.zeros((1, max(len(neighbours), 1), 5))
     for j, (x, y) in enumerate(neighbours):
-        table[0, j] = (x, y, 0.0, 0.0, 0.438)
+        table[0, j] = (x, y, *velocity, 0.438)
     action = np.array([[speed_mps / 0.7, 0.3]])
     motion = Motion(
         np.zeros(1), np.zeros(1), np.array([0.5]), np.array([ACCEL]), np.array([0.7]),
@@ -85,17 +90,22 @@ def braked(speed_mps: float, *neighbours: tuple[float, float]) -> float:
     return float(out[0] * 0.7)
 
 
+def travel(heading: float, sign: float, neighbours: np.ndarray) -> float:
+    """:func:`free_travel` of the P3-AT footprint, 0.5 m/s^2 braking assumed for neighbours."""
+    return float(free_travel(FOOTPRINT[0], heading, sign, neighbours, len(neighbours), 0.5, DT))
+
+
 def test_free_travel_is_to_the_first_disc_in_the_boxes_way() -> None:
     front, back = FOOTPRINT[0, 1], -FOOTPRINT[0, 0]
     one = np.array([[1.5, 0.0, 0.0, 0.0, 0.438]])
-    assert math.isclose(free_travel(FOOTPRINT[0], 0.0, 1.0, one, 1), 1.5 - front - 0.438)
-    assert free_travel(FOOTPRINT[0], 0.0, -1.0, one, 1) == math.inf  # it lies ahead, not behind
-    assert math.isclose(free_travel(FOOTPRINT[0], math.pi, -1.0, one, 1), 1.5 - back - 0.438)
+    assert math.isclose(travel(0.0, 1.0, one), 1.5 - front - 0.438)
+    assert travel(0.0, -1.0, one) == math.inf  # it lies ahead, not behind
+    assert math.isclose(travel(math.pi, -1.0, one), 1.5 - back - 0.438)
     offset = np.array([[1.5, 0.5, 0.0, 0.0, 0.438]])  # 0.2475 beyond the box's side
     reach = math.sqrt(0.438**2 - (0.5 - 0.2525) ** 2)
-    assert math.isclose(free_travel(FOOTPRINT[0], 0.0, 1.0, offset, 1), 1.5 - front - reach)
+    assert math.isclose(travel(0.0, 1.0, offset), 1.5 - front - reach)
     clear = np.array([[1.5, 0.7, 0.0, 0.0, 0.438], [0.0, 0.5, 0.0, 0.0, 0.438]])
-    assert free_travel(FOOTPRINT[0], 0.0, 1.0, clear, 2) == math.inf  # passes; beside: no nearer
+    assert travel(0.0, 1.0, clear) == math.inf  # passes; beside: no nearer
 
 
 def test_the_brake_guard_caps_a_drive_at_what_stops_short_of_the_disc() -> None:
@@ -106,3 +116,22 @@ def test_the_brake_guard_caps_a_drive_at_what_stops_short_of_the_disc() -> None:
     assert cap < 0.7 and math.isclose(cap * DT + cap**2 / (2 * 0.5), free)
     assert braked(-0.5, (1.2, 0.0)) == -0.5  # backing away from it is not capped
     assert braked(0.7, (0.5, 0.0)) == 0.0  # already at the disc: stand
+
+
+def test_free_travel_leaves_room_for_an_oncoming_neighbour_to_stop() -> None:
+    front = FOOTPRINT[0, 1]
+    oncoming = np.array([[1.5, 0.0, -0.6, 0.2, 0.438]])  # 0.6 m/s towards the robot, drifting
+    stop = 0.6 * DT + 0.6**2 / (2 * 0.5)  # one step at 0.6 m/s, then braking at 0.5 m/s^2
+    free = travel(0.0, 1.0, oncoming)
+    assert math.isclose(free, 1.5 - front - 0.438 - stop)
+    leaving = np.array([[1.5, 0.0, 0.6, 0.0, 0.438]])  # moving away: no more room than static
+    assert math.isclose(travel(0.0, 1.0, leaving), 1.5 - front - 0.438)
+
+
+def test_the_brake_guard_stops_short_of_an_oncoming_robot_that_brakes_too() -> None:
+    assert braked(0.7, (1.6, 0.0)) == 0.7  # standing there, it leaves room to stop from 0.7
+    oncoming = braked(0.7, (1.6, 0.0), velocity=(-0.6, 0.0))
+    stop = 0.6 * DT + 0.6**2 / (2 * 0.5)
+    free = 1.6 - FOOTPRINT[0, 1] - 0.438 - stop
+    assert oncoming < 0.7 and math.isclose(oncoming * DT + oncoming**2 / (2 * 0.5), free)
+    assert braked(0.7, (1.6, 0.0), velocity=(-0.7, 0.0)) < oncoming

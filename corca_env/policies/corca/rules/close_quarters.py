@@ -9,10 +9,13 @@ its own axis by the part of the wanted velocity that lies on it (forwards or bac
 is what a differential drive can do without turning and what opens the room the turn needs.
 The brake guard caps the speed along the heading so that the robot, braking at its own
 acceleration bound after this step, stops before its footprint reaches a perceived
-neighbour's disc ahead: ORCA plans as if velocities changed at once, and its tracking margin
-covers one step of error, but a differential drive that turns while it drives moves along its
-heading, and from 0.5 m/s it needs 0.25 m to stop. The own footprint and acceleration bounds
-come with the robot's own observation.
+neighbour's disc ahead, leaving room for that neighbour's own stop when it is coming closer
+(it is taken to brake at the same bound: the robots are alike): ORCA plans as if velocities
+changed at once, and its tracking margin covers one step of error, but a differential drive
+that turns while it drives moves along its heading, and from 0.5 m/s it needs 0.25 m to stop.
+Two robots that meet head-on close at twice that; on sonar they may first see each other
+only 1.5 m apart. The own footprint and acceleration bounds come with the robot's own
+observation.
 """
 
 from __future__ import annotations
@@ -146,20 +149,30 @@ def guard_turns(
 
 @njit(cache=True)
 def free_travel(
-    footprint: np.ndarray, heading: float, sign: float, neighbors: np.ndarray, count: int
+    footprint: np.ndarray,
+    heading: float,
+    sign: float,
+    neighbors: np.ndarray,
+    count: int,
+    accel: float,
+    dt: float,
 ) -> float:
     """How far the footprint can move along the heading before it touches a neighbour's disc.
 
     ``sign`` -1 is backwards; ``inf`` where no disc lies in the way. Only discs whose centre
     lies beyond the leading edge count: one beside the box gets no nearer while the box moves
-    along its axis.
+    along its axis. A neighbour coming closer along the axis takes its stopping distance (one
+    step, then braking at ``accel``) off the room.
 
     Args:
         footprint: ``(x_min, x_max, y_min, y_max)`` in the body frame.
         heading: Own heading, radians.
         sign: +1 forwards, -1 backwards.
-        neighbors: ``(k, 5)`` perceived neighbours, relative positions, radius in column 4.
+        neighbors: ``(k, 5)`` perceived neighbours, relative positions, velocities in columns
+            2-3, radius in column 4.
         count: Valid rows of ``neighbors``.
+        accel: The braking bound assumed for the neighbours (the own one), m/s².
+        dt: Control step.
     """
     lead = footprint[1] if sign > 0.0 else -footprint[0]
     half_width = 0.5 * (footprint[3] - footprint[2])
@@ -172,7 +185,9 @@ def free_travel(
         aside = max(abs(-s * rx + c * ry - middle) - half_width, 0.0)
         if ahead <= lead or aside >= radius:
             continue
-        best = min(best, ahead - lead - math.sqrt(radius * radius - aside * aside))
+        gap = ahead - lead - math.sqrt(radius * radius - aside * aside)
+        closing = max(-sign * (c * neighbors[j, 2] + s * neighbors[j, 3]), 0.0)
+        best = min(best, gap - closing * (dt + 0.5 * closing / accel))
     return best
 
 
@@ -183,7 +198,8 @@ def guard_brakes(
     """``diff`` actions with the speed along the heading capped to what can stop in time.
 
     The cap ``v`` solves ``v dt + v^2 / (2 a) = d`` for the :func:`free_travel` ``d``: one step
-    at ``v``, then braking at ``a``. The turn command is left as it is.
+    at ``v``, then braking at ``a`` (an oncoming neighbour's stop already taken off ``d``).
+    The turn command is left as it is.
 
     Args:
         actions: ``(n, 2)`` normalized ``(v, w)`` actions.
@@ -199,7 +215,9 @@ def guard_brakes(
         if speed == 0.0:
             continue
         sign = 1.0 if speed > 0.0 else -1.0
-        free = free_travel(m.footprints[i], m.headings[i], sign, neighbors[i], counts[i])
+        free = free_travel(
+            m.footprints[i], m.headings[i], sign, neighbors[i], counts[i], m.accels[i], dt
+        )
         if free == math.inf:
             continue
         a = m.accels[i]
