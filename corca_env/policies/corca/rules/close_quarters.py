@@ -14,8 +14,8 @@ neighbour's disc ahead, leaving room for that neighbour's own stop when it is co
 changed at once, and its tracking margin covers one step of error, but a differential drive
 that turns while it drives moves along its heading, and from 0.5 m/s it needs 0.25 m to stop.
 Two robots that meet head-on need both their stops (0.5 m between them from 0.5 m/s each),
-and on sonar they may first see each other only 1.5 m apart. The own footprint and acceleration bounds come with the robot's own
-observation.
+and on sonar they may first see each other only 1.5 m apart. The own footprint and
+acceleration bounds come with the robot's own observation.
 """
 
 from __future__ import annotations
