@@ -121,7 +121,7 @@ def velocities_to_actions(
     """
     check_drive(drive)
     return np.asarray(
-        _track(
+        track_rows(
             np.ascontiguousarray(velocities_world, dtype=np.float64),
             np.ascontiguousarray(headings_rad, dtype=np.float64),
             np.ascontiguousarray(max_speeds_mps, dtype=np.float64),
@@ -136,7 +136,7 @@ def velocities_to_actions(
 
 
 @njit(cache=True)
-def _track(
+def track_rows(
     velocities: np.ndarray,
     headings: np.ndarray,
     max_speeds: np.ndarray,
@@ -147,7 +147,7 @@ def _track(
     turn_in_place_rad: float,
     heading_steps: float,
 ) -> np.ndarray:
-    """Compiled body of :func:`velocities_to_actions`."""
+    """:func:`track_row` for every row: the compiled body of :func:`velocities_to_actions`."""
     actions = np.zeros((velocities.shape[0], 2))
     for i in range(velocities.shape[0]):
         actions[i, 0], actions[i, 1] = track_row(

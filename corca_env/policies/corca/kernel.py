@@ -41,7 +41,7 @@ from corca_env.policies.corca.rules.base import (
     unit,
 )
 from corca_env.policies.corca.rules.close_quarters import Motion, guard_close_quarters
-from corca_env.policies.drive import HEADING_STEPS, TURN_IN_PLACE_RAD, track_row
+from corca_env.policies.drive import HEADING_STEPS, TURN_IN_PLACE_RAD, track_rows
 from corca_env.policies.goal_seek import seek_or_route_row
 
 
@@ -369,12 +369,10 @@ def step_rows(
     )  # fmt: skip
     orca = OrcaSettings(s.neighbor_dist, s.max_neighbors, s.time_horizon, s.time_horizon_obst)
     new = corca_velocities(team, r.neighbors, r.counts, world, orca, s.dt, on, c, state)
-    actions = np.empty_like(new)
-    for i in range(new.shape[0]):
-        actions[i, 0], actions[i, 1] = track_row(
-            new[i, 0], new[i, 1], r.headings[i], r.max_speeds[i], r.max_turn_rates[i],
-            r.max_turn_accels[i], s.dt, s.omni, TURN_IN_PLACE_RAD, HEADING_STEPS,
-        )  # fmt: skip
+    actions = track_rows(
+        new, r.headings, r.max_speeds, r.max_turn_rates, r.max_turn_accels, s.dt, s.omni,
+        TURN_IN_PLACE_RAD, HEADING_STEPS,
+    )  # fmt: skip
     if not s.omni:
         motion = Motion(
             r.headings, r.turn_rates, r.max_accels, r.max_turn_accels, r.max_speeds,
