@@ -1,11 +1,14 @@
 """The paper's full protocol (roaming, 8 robots, 120 x 3600 s, ORCA and C-ORCA) against the clock.
 
 Runs every episode through the evaluation API with ``--workers`` processes, then profiles one
-short episode per policy in this process to split the cost of a step into physics, sonar,
-perception, observation encoding, metrics, the rest of the env, and the policy. Prints the wall
-time, simulated seconds per wall second and the breakdown. ``--fraction 0.01`` runs 1 % of the
-episode time (quick check); ``--policies orca`` restricts the set; ``--backend ray`` runs the
-episodes as Ray tasks (the ray extra; its wall time includes Ray's start-up).
+short episode per policy in this process to split the cost of a step into physics, the
+sensors' neighbour search, sonar, perception, observation encoding, metrics, the rest of the
+env (its bookkeeping) and the policy. Each phase is the fastest of ``--profile-repeats``
+profiled episodes; the timers' own cost, measured on a no-op, is taken off the env step and
+printed. Prints the wall time, simulated seconds per wall second and the breakdown.
+``--fraction 0.01`` runs 1 % of the episode time (quick check); ``--policies orca`` restricts
+the set; ``--backend ray`` runs the episodes as Ray tasks (the ray extra; its wall time
+includes Ray's start-up).
 ``--perception exact,sonar`` runs the protocol once per perception model, back to back in this
 process, and prints each one's wall time over the first's.
 """
@@ -22,18 +25,51 @@ from typing import Any
 import corca_env
 from corca_env.evaluation import Experiment, PolicySpec, evaluate
 from corca_env.policies.team import make_team, policy_seeds
+from corca_env.sensors import base as sensor_base
 from corca_env.sim import episode as episode_module
+
+INNER_PHASES = ("physics", "neighbour search", "sonar", "perception", "metrics", "observation")
+"""The phases timed inside the env step; what is left of the step is its bookkeeping.
+
+The neighbour search is the sensor suite's candidate lists, which sonar and perception share
+(:func:`~corca_env.sensors.grid.near_pairs`)."""
 
 
 def _timed(name: str, totals: dict[str, float], fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``fn``, adding its time to ``totals[name]`` and counting calls in ``totals[name + "#"]``."""
+    calls = name + "#"
+
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         start = time.perf_counter()
         try:
             return fn(*args, **kwargs)
         finally:
             totals[name] += time.perf_counter() - start
+            totals[calls] += 1
 
     return wrapper
+
+
+def timer_cost_s(calls: int = 200_000) -> float:
+    """Seconds one :func:`_timed` wrapper adds to a call (a no-op timed against itself).
+
+    The env step is timed around its timed phases, so each wrapped call inside it adds this
+    to the step; :func:`breakdown` takes it off the bookkeeping rather than charge the env
+    for the profiler.
+    """
+    totals: dict[str, float] = defaultdict(float)
+
+    def noop(value: int) -> None:
+        return None
+
+    wrapped = _timed("noop", totals, noop)
+    best = []
+    for fn in (noop, wrapped) * 3:
+        start = time.perf_counter()
+        for k in range(calls):
+            fn(k)
+        best.append(time.perf_counter() - start)
+    return max(0.0, (min(best[1::2]) - min(best[0::2])) / calls)
 
 
 def _run(env: Any, policy: str, seed: int) -> None:
@@ -63,6 +99,8 @@ def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]
     core.metrics.update = _timed("metrics", totals, core.metrics.update)  # type: ignore[method-assign]
     encode = episode_module.encode_frames
     episode_module.encode_frames = _timed("observation", totals, encode)
+    search = sensor_base.near_pairs
+    sensor_base.near_pairs = _timed("neighbour search", totals, search)
     team = make_team(policy)
     team.reset(dict(zip(env.agents, policy_seeds(seed, len(env.agents)), strict=True)))
     steps = 0
@@ -80,9 +118,13 @@ def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]
             steps += 1
     finally:
         episode_module.encode_frames = encode
-    inner = sum(totals[k] for k in ("physics", "sonar", "perception", "metrics", "observation"))
+        sensor_base.near_pairs = search
+    inner = sum(totals[k] for k in INNER_PHASES)
+    timers = sum(totals[k + "#"] for k in INNER_PHASES) * timer_cost_s()
+    totals["env step"] -= timers  # the unprofiled step: without the wrappers' own cost
     totals["env bookkeeping (arrivals, records, agents)"] = totals["env step"] - inner
-    return {k: v / steps * 1e6 for k, v in totals.items()}
+    totals["profiler cost taken off the env step"] = timers
+    return {k: v / steps * 1e6 for k, v in totals.items() if not k.endswith("#")}
 
 
 def main() -> None:
@@ -99,12 +141,21 @@ def main() -> None:
         "--no-breakdown", action="store_true", help="skip the per-step cost profile"
     )
     parser.add_argument(
+        "--profile-repeats",
+        type=int,
+        default=3,
+        help="profiled episodes per policy; each phase reports its fastest (a shared machine's"
+        " busy moments inflate single runs)",
+    )
+    parser.add_argument(
         "--perception", default="exact", help="perception models to run in turn, e.g. exact,sonar"
     )
     args = parser.parse_args()
     duration = 3600.0 * args.fraction
     names = [p for p in args.policies.split(",") if p]
     models = [m for m in args.perception.split(",") if m]
+    if args.profile_repeats < 1:
+        parser.error(f"--profile-repeats={args.profile_repeats}: expected an integer >= 1")
     if not models:
         parser.error("--perception: give at least one model, e.g. exact or exact,sonar")
     walls: dict[str, float] = {}
@@ -148,8 +199,13 @@ def main() -> None:
     for model, wall in list(walls.items())[1:]:
         print(f"wall time {model} / {first}: {wall / walls[first]:.2f}")
     for name in names if not args.no_breakdown else ():
-        print(f"per-step cost, {name} (one 300 s episode in this process), microseconds:")
-        for phase, us in sorted(breakdown(name, 300.0).items(), key=lambda kv: -kv[1]):
+        runs = [breakdown(name, 300.0) for _ in range(args.profile_repeats)]
+        best = {phase: min(run[phase] for run in runs) for phase in runs[0]}
+        print(
+            f"per-step cost, {name} (one 300 s episode in this process, fastest of"
+            f" {args.profile_repeats} per phase), microseconds:"
+        )
+        for phase, us in sorted(best.items(), key=lambda kv: -kv[1]):
             print(f"  {phase:40s} {us:8.1f}")
 
 
