@@ -26,6 +26,17 @@ def fast_frozen(cls: type[T], **fields: Any) -> T:
     return instance
 
 
+def read_only(values: np.ndarray) -> np.ndarray:
+    """``values`` (an array no one else writes) marked read-only, so that it can be shared.
+
+    The core keeps state that changes only now and then (goals, parked and live flags) as
+    read-only arrays it replaces instead of changing in place; each step's records and
+    results then hold them without a copy.
+    """
+    values.flags.writeable = False
+    return values
+
+
 NEIGHBOR_FIELDS = ("rel_px", "rel_py", "vx", "vy", "radius")
 """Columns of :attr:`RobotObservation.neighbors`: relative position and velocity, world frame."""
 

@@ -143,3 +143,17 @@ def track_setpoints(
             out[i, 0] = v * c
             out[i, 1] = v * s
             out[i, 2] = w + min(max(setpoints[i, 1] - w, -dw_max), dw_max)
+
+
+@numba.njit(cache=True)
+def split_states(
+    states: np.ndarray, poses: np.ndarray, velocities: np.ndarray, turn_rates: np.ndarray
+) -> None:
+    """Split ``(N, 6)`` batch rows ``(heading, x, y, vx, vy, w)`` into the three output arrays.
+
+    Poses get ``(x, y, heading)``, velocities ``(vx, vy)``, turn rates ``w``.
+    """
+    for i in range(states.shape[0]):
+        poses[i, 0], poses[i, 1], poses[i, 2] = states[i, 1], states[i, 2], states[i, 0]
+        velocities[i, 0], velocities[i, 1] = states[i, 3], states[i, 4]
+        turn_rates[i] = states[i, 5]

@@ -17,12 +17,13 @@ import numpy as np
 import pymunk
 
 from corca_env.config import RobotConfig, SimConfig
-from corca_env.data_types import ContactEvent
+from corca_env.data_types import ContactEvent, read_only
 from corca_env.physics.body_io import BodyIO
 from corca_env.physics.robot import (
     DriveLimits,
     actions_to_setpoints,
     footprint_corners,
+    split_states,
     track_setpoints,
 )
 
@@ -68,6 +69,7 @@ class World:
         self._substeps_done = 0
         self.events: list[ContactEvent] = []
         self._touching_pairs: set[tuple[int, int]] = set()
+        self._touching: np.ndarray | None = None  # the mask of the pairs, until they change
         self._space = pymunk.Space()
         self._space.damping = 1.0
         self._space.collision_slop = 1e-3  # metres; pymunk's default (0.1) is meant for pixels
@@ -140,20 +142,29 @@ class World:
         point = points[0].point_a if points else self._bodies[robot].position
         if other >= 0:
             self._touching_pairs.add((min(robot, other), max(robot, other)))
+            self._touching = None
         self.events.append(ContactEvent(self.time_s, robot, other, (point[0], point[1])))
 
     def _separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: object) -> None:
         a, b = (self._index.get(s, -1) for s in arbiter.shapes)
         self._touching_pairs.discard((min(a, b), max(a, b)))
+        self._touching = None
 
     @property
     def poses(self) -> np.ndarray:
         """Robot poses ``(N, 3)`` rows ``(x, y, heading)`` (a fresh copy)."""
-        states = self._states
-        poses = np.empty((self.num_robots, 3))
-        poses[:, :2] = states[:, 1:3]
-        poses[:, 2] = states[:, 0]
-        return poses
+        return self.snapshot()[0]
+
+    def snapshot(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Fresh copies of :attr:`poses`, :attr:`velocities` and :attr:`turn_rates` in one call.
+
+        The core reads all three after every step; one compiled pass costs a third of three
+        numpy copies.
+        """
+        n = self.num_robots
+        poses, velocities, turn_rates = np.empty((n, 3)), np.empty((n, 2)), np.empty(n)
+        split_states(self._states, poses, velocities, turn_rates)
+        return poses, velocities, turn_rates
 
     @property
     def velocities(self) -> np.ndarray:
@@ -184,11 +195,16 @@ class World:
         return self.events
 
     def touching(self) -> np.ndarray:
-        """Robots currently in contact with another robot, ``(N,)`` bool."""
-        mask = np.zeros(self.num_robots, dtype=bool)
-        for a, b in self._touching_pairs:
-            mask[a] = mask[b] = True
-        return mask
+        """Robots currently in contact with another robot, ``(N,)`` bool (read-only).
+
+        Rebuilt only after a robot contact begins or ends; until then the same array.
+        """
+        if self._touching is None:
+            mask = np.zeros(self.num_robots, dtype=bool)
+            for a, b in self._touching_pairs:
+                mask[a] = mask[b] = True
+            self._touching = read_only(mask)
+        return self._touching
 
     def disable(self, robot: int) -> None:
         """Take a robot out of play: it stops and no longer collides (``remove`` finish mode)."""
@@ -197,3 +213,4 @@ class World:
         for shape in body.shapes:
             shape.filter = _NO_COLLISION
         self._touching_pairs = {p for p in self._touching_pairs if robot not in p}
+        self._touching = None

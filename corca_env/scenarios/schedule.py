@@ -7,8 +7,12 @@ a pool, drawing one that no robot is heading for from the seeded dispatch genera
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
+from corca_env.data_types import read_only
 from corca_env.scenarios.spec import ScenarioSpec
 
 POOL_MATCH_M = 1e-9
@@ -17,6 +21,9 @@ POOL_MATCH_M = 1e-9
 
 class GoalSchedule:
     """Every robot's current goal, its parked flag and its count of goals reached.
+
+    The three arrays are read-only and replaced, never changed in place, when robots arrive:
+    a step's records and observations can hold them without copies.
 
     Args:
         spec: The episode's scenario.
@@ -31,25 +38,41 @@ class GoalSchedule:
         self._rng = rng
         n = spec.num_robots
         self._leg = np.zeros(n, dtype=np.int64)
-        self.goals = self._waypoints[:, 0].copy()
-        self.parked = np.zeros(n, dtype=bool)
-        self.goals_reached = np.zeros(n, dtype=np.int64)
+        self.goals = read_only(self._waypoints[:, 0].copy())
+        self.parked = read_only(np.zeros(n, dtype=bool))
+        self.goals_reached = read_only(np.zeros(n, dtype=np.int64))
 
     def arrive(self, arrived: np.ndarray) -> None:
-        """Count the arrivals; park the robots or give them their next goal (a new array)."""
-        self.goals_reached += arrived
+        """Count the arrivals; park the robots or give them their next goal (new arrays)."""
+        self.goals_reached = read_only(self.goals_reached + arrived)
         if not self.roam:
-            self.parked |= arrived
+            self.parked = read_only(self.parked | arrived)
             return
         if self._pool is None:
             self._leg += arrived
             legs = self._waypoints.shape[1]
-            self.goals = self._waypoints[np.arange(len(self._leg)), self._leg % legs].copy()
+            self.goals = read_only(self._waypoints[np.arange(len(self._leg)), self._leg % legs])
             return
         pool = self._pool
         goals = self.goals.copy()
+        free = np.empty(len(pool), dtype=np.int64)
         for i in np.flatnonzero(arrived):  # in index order, each from the seeded dispatch stream
-            gaps = np.hypot(*(pool[:, None, :] - goals[None, :, :]).transpose(2, 0, 1))
-            free = np.flatnonzero(~(gaps < POOL_MATCH_M).any(axis=1))
-            goals[i] = pool[free[self._rng.integers(len(free))]]
-        self.goals = goals
+            count = _free_waypoints(pool, goals, POOL_MATCH_M, free)
+            goals[i] = pool[free[self._rng.integers(count)]]
+        self.goals = read_only(goals)
+
+
+@numba.njit(cache=True)
+def _free_waypoints(pool: np.ndarray, goals: np.ndarray, match_m: float, free: np.ndarray) -> int:
+    """Write the indices of the pool waypoints no goal lies within ``match_m`` of; their count."""
+    count = 0
+    for k in range(pool.shape[0]):
+        taken = False
+        for i in range(goals.shape[0]):
+            if math.hypot(pool[k, 0] - goals[i, 0], pool[k, 1] - goals[i, 1]) < match_m:
+                taken = True
+                break
+        if not taken:
+            free[count] = k
+            count += 1
+    return count

@@ -14,7 +14,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from corca_env.config import EnvConfig
-from corca_env.data_types import EpisodeSetup, ObservationBatch, StepRecord, fast_frozen
+from corca_env.data_types import (
+    EpisodeSetup,
+    ObservationBatch,
+    StepRecord,
+    fast_frozen,
+    read_only,
+)
 from corca_env.geometry import walls_within
 from corca_env.metrics import EpisodeMetrics
 from corca_env.metrics.monitor import steps_for
@@ -30,7 +36,7 @@ from corca_env.sensors.suite import sensor_suite
 from corca_env.sim.encoding import encode_frames
 from corca_env.sim.frame import Frame
 from corca_env.sim.rewards import RewardInputs, RewardTable
-from corca_env.sim.step_math import FINISH_CODES, goal_progress, step_outcome
+from corca_env.sim.step_math import FINISH_CODES, StepMasks, goal_progress, step_outcome
 
 
 class StepArrays(NamedTuple):
@@ -90,7 +96,9 @@ class Episode:
         self._master_rng: np.random.Generator | None = None
         self._held: np.ndarray | None = None
         self._in_play = np.zeros(self.num_robots, dtype=bool)
-        self.live = np.zeros(self.num_robots, dtype=bool)
+        self._no_contacts = read_only(np.zeros(self.num_robots, dtype=np.int64))
+        self.live = read_only(np.zeros(self.num_robots, dtype=bool))
+        """Robots that act in the next step (read-only; replaced when robots leave)."""
         self.live_changed = False
         self.step_count = 0
         self.last_record: StepRecord | None = None
@@ -128,8 +136,8 @@ class Episode:
         self._max_steps = config.max_cycles or steps_for(
             config.duration_s or self.spec.duration_s, config.sim.dt_s
         )
-        self.active = np.ones(n, dtype=bool)
-        self.live = np.ones(n, dtype=bool)
+        self.active = read_only(np.ones(n, dtype=bool))  # in play; replaced on removals
+        self.live = read_only(np.ones(n, dtype=bool))
         self.live_changed = False
         self.step_count = 0
         self.last_record = None
@@ -164,12 +172,7 @@ class Episode:
             "max_accels_mps2": limits.max_accel_mps2,
             "max_turn_accels_radps2": limits.max_turn_accel_radps2,
         }
-        out = {}
-        for name, values in static.items():
-            frozen = np.array(values, dtype=np.float64)
-            frozen.flags.writeable = False
-            out[name] = frozen
-        return out
+        return {name: read_only(np.array(v, dtype=np.float64)) for name, v in static.items()}
 
     def advance(self, commands: np.ndarray) -> StepArrays:
         """One control step from ``(N, 2)`` normalized commands (rows of robots not live ignored).
@@ -180,31 +183,33 @@ class Episode:
         robot keeps acting on its own observation (its goal stays its goal, it is not counted
         again, and the metrics treat it as finished).
         """
-        acted = self.live.copy()
+        acted = self.live
         self.live_changed = False
         schedule = self.schedule
         if self._held is not None:  # parked (except under ``hold``) or out of play
             commands[self._held] = 0.0
         events = self.world.step(commands)
         self._snapshot()
-        contacts = np.zeros(self.num_robots, dtype=np.int64)
+        contacts = self._no_contacts
         robot_contacts = 0
-        for event in events:
-            contacts[event.robot] += 1
-            if event.other >= 0:
-                contacts[event.other] += 1
-                robot_contacts += 1
+        if events:
+            contacts = np.zeros(self.num_robots, dtype=np.int64)
+            for event in events:
+                contacts[event.robot] += 1
+                if event.other >= 0:
+                    contacts[event.other] += 1
+                    robot_contacts += 1
         self.step_count += 1
-        distances, progress, arrived = goal_progress(
+        distances, progress, arrived, arrivals = goal_progress(
             self.poses, schedule.goals, self._distances, schedule.parked, self.active,
             self.config.goal_tolerance_m,
         )  # fmt: skip
-        if np.count_nonzero(arrived):
+        if arrivals:
             schedule.arrive(arrived)
             distances = self._goal_distances()
             self._hold()
         self._distances = distances
-        at_goal = schedule.parked.copy()
+        at_goal = schedule.parked  # read-only, replaced on arrivals: shared, not copied
         touching = self.world.touching()
         record = fast_frozen(
             StepRecord,
@@ -212,9 +217,9 @@ class Episode:
             positions_world=self.poses[:, :2],
             velocities_world=self.velocities,
             turn_rates_radps=self.turn_rates,
-            goals_world=schedule.goals.copy(),
+            goals_world=schedule.goals,
             at_goal=at_goal,
-            active=self.active.copy(),
+            active=self.active,
             arrived=arrived,
             touching=touching,
             new_robot_contacts=robot_contacts,
@@ -228,35 +233,37 @@ class Episode:
             progress, arrived, contacts, flags.halted, touching, self._in_play, self.poses,
             self.sonar_m,
         )  # fmt: skip
-        terms, rewards, terminated, truncated, halted, in_deadlock, collided = step_outcome(
-            self._rewards.unweighted(inputs), self._rewards.weights, arrived,
-            contacts, flags.halted, flags.in_deadlock, acted, at_goal, self._finish_code,
-            out_of_time,
+        masks = StepMasks(
+            arrived, flags.halted, flags.in_deadlock, self.metrics.in_group_stall, acted, at_goal
+        )
+        outcome = step_outcome(
+            self._rewards.unweighted(inputs), self._rewards.weights, masks, contacts,
+            self._finish_code, out_of_time,
         )  # fmt: skip
-        if out_of_time or np.count_nonzero(terminated):
-            going_on = acted & ~(terminated | truncated)
+        if out_of_time or outcome.ended:
+            going_on = acted & ~(outcome.terminated | outcome.truncated)
             gone = self.live & ~going_on
-            self.live &= going_on
+            self.live = read_only(self.live & going_on)
             self.live_changed = bool(gone.any())
             if self.config.finish_mode == "remove":
+                self.active = read_only(self.active & ~gone)
                 for robot in np.flatnonzero(gone):
-                    self.active[robot] = False
                     self.world.disable(int(robot))
                 self._hold()
         assert self._frames is not None
         return StepArrays(  # positional: a named tuple's keyword call costs a microsecond more
             acted,
             self._frames.copy(),
-            rewards,
-            terms,
-            terminated,
-            truncated,
-            halted,
-            in_deadlock,
-            self.metrics.in_group_stall & acted,
-            collided,
+            outcome.rewards,
+            outcome.terms,
+            outcome.terminated,
+            outcome.truncated,
+            outcome.halted,
+            outcome.in_deadlock,
+            outcome.in_group_stall,
+            outcome.collided,
             at_goal,
-            schedule.goals_reached.copy(),
+            schedule.goals_reached,
             record,
         )
 
@@ -270,8 +277,7 @@ class Episode:
         in_play = self.active & ~self.schedule.parked
         held = ~in_play if self._frozen_on_arrival else ~self.active
         self._held = held if held.any() else None
-        self._in_play = in_play
-        self._in_play.flags.writeable = False
+        self._in_play = read_only(in_play)
 
     @property
     def time_s(self) -> float:
@@ -281,10 +287,7 @@ class Episode:
     # ------------------------------------------------------------------ sensing
     def _snapshot(self) -> None:
         """Copy the world's poses, velocities and turn rates once per step, for all readers."""
-        world = self.world
-        self.poses = world.poses
-        self.velocities = world.velocities
-        self.turn_rates = world.turn_rates
+        self.poses, self.velocities, self.turn_rates = self.world.snapshot()
 
     def _goal_distances(self) -> np.ndarray:
         delta = self.schedule.goals - self.poses[:, :2]
@@ -375,9 +378,9 @@ class Episode:
             time_s=self.time_s,
             poses=self.poses.copy(),
             velocities=self.velocities.copy(),
-            goals=self.schedule.goals.copy(),
-            active=self.active.copy(),
-            parked=self.schedule.parked.copy(),
+            goals=self.schedule.goals,
+            active=self.active,
+            parked=self.schedule.parked,
             sonar_m=self.sonar_m.copy(),
             sonar_range_max_m=self.config.sonar.range_max_m,
             walls=self.spec.walls,

@@ -113,14 +113,18 @@ class RewardTable:
         self._on = [
             (k, kernel) for k, kernel in enumerate(REWARD_KERNELS.values()) if self.weights[k]
         ]
-        self._zeros = np.zeros((len(REWARD_TERMS), 0))
+        self._rows = np.zeros((len(REWARD_TERMS), 0))
 
     def unweighted(self, inputs: RewardInputs) -> np.ndarray:
-        """``(K, N)`` unweighted terms; rows of terms weighted 0 stay zero (never computed)."""
+        """``(K, N)`` unweighted terms; rows of terms weighted 0 stay zero (never computed).
+
+        The table's own buffer, valid until the next call (the step weighs it straight away):
+        the rows of the terms that are on are overwritten, the others are never written.
+        """
         n = len(inputs.progress_m)
-        if self._zeros.shape[1] != n:
-            self._zeros = np.zeros((len(REWARD_TERMS), n))
-        out = self._zeros.copy()
+        if self._rows.shape[1] != n:
+            self._rows = np.zeros((len(REWARD_TERMS), n))
+        out = self._rows
         config = self.config
         for k, kernel in self._on:
             out[k] = kernel(inputs, config)

@@ -8,6 +8,7 @@ order (bit-identical results) in one call each.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -20,7 +21,7 @@ def goal_progress(
     parked: np.ndarray,
     active: np.ndarray,
     tolerance_m: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Goal distances, progress towards the goal and arrivals of every robot after a step.
 
     Args:
@@ -32,13 +33,16 @@ def goal_progress(
         tolerance_m: Arrival radius.
 
     Returns:
-        ``(distances_m, progress_m, arrived)``, each ``(N,)`` (fresh arrays).
+        ``(distances_m, progress_m, arrived, arrivals)``: three ``(N,)`` fresh arrays and the
+        number of arrivals.
     """
     n = len(poses)
     lengths = np.empty((2, n))  # allocated here: arrays a kernel returns cost more to hand back
     arrived = np.empty(n, dtype=bool)
-    _goal_progress(poses, goals, previous_m, (parked, active), tolerance_m, lengths, arrived)
-    return lengths[0], lengths[1], arrived
+    arrivals = _goal_progress(
+        poses, goals, previous_m, parked, active, tolerance_m, lengths, arrived
+    )
+    return lengths[0], lengths[1], arrived, arrivals
 
 
 @numba.njit(cache=True)
@@ -46,22 +50,25 @@ def _goal_progress(
     poses: np.ndarray,
     goals: np.ndarray,
     previous_m: np.ndarray,
-    masks: tuple[np.ndarray, np.ndarray],
+    parked: np.ndarray,
+    active: np.ndarray,
     tolerance_m: float,
     lengths: np.ndarray,
     arrived: np.ndarray,
-) -> None:
+) -> int:
     """Compiled body of :func:`goal_progress`, filling ``lengths`` and ``arrived``.
 
-    ``masks`` are ``(parked, active)``; the rows of ``lengths`` the distances and the progress.
+    The rows of ``lengths`` are the distances and the progress; returns the arrivals' count.
     """
-    parked, active = masks
+    arrivals = 0
     for i in range(poses.shape[0]):
         d = math.hypot(goals[i, 0] - poses[i, 0], goals[i, 1] - poses[i, 1])
         moving = active[i] and not parked[i]
         lengths[0, i] = d
         lengths[1, i] = previous_m[i] - d if moving else 0.0
         arrived[i] = moving and d <= tolerance_m
+        arrivals += arrived[i]
+    return arrivals
 
 
 ONCOMING_COS = -0.5
@@ -142,71 +149,109 @@ FINISH_CODES = {"park": 0, "hold": 0, "remove": 1, "roam": 2}
 """``finish_mode`` as the integer that :func:`step_outcome` takes (``hold`` ends as ``park``)."""
 
 
+class StepOutcome(NamedTuple):
+    """Weighted reward terms and end flags of one step (see :func:`step_outcome`).
+
+    Attributes:
+        terms: ``(N, K)`` weighted reward terms.
+        rewards: ``(N,)`` their sums, in term order (a zero term changes no bit of the total).
+        terminated: ``(N,)`` bool.
+        truncated: ``(N,)`` bool, never together with ``terminated``.
+        halted: ``(N,)`` bool.
+        in_deadlock: ``(N,)`` bool.
+        in_group_stall: ``(N,)`` bool.
+        collided: ``(N,)`` bool, a contact began this step.
+        ended: Some robot terminated or truncated.
+    """
+
+    terms: np.ndarray
+    rewards: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    halted: np.ndarray
+    in_deadlock: np.ndarray
+    in_group_stall: np.ndarray
+    collided: np.ndarray
+    ended: bool
+
+
+class StepMasks(NamedTuple):
+    """The ``(N,)`` per-robot flags :func:`step_outcome` reads.
+
+    Attributes:
+        arrived: Arrivals this step.
+        halted: The monitor's halt flags.
+        in_deadlock: The monitor's deadlock flags.
+        in_group_stall: In a group of stalled robots.
+        acted: Robots that were live agents for the step.
+        parked: Robots parked after the step's arrivals.
+    """
+
+    arrived: np.ndarray
+    halted: np.ndarray
+    in_deadlock: np.ndarray
+    in_group_stall: np.ndarray
+    acted: np.ndarray
+    parked: np.ndarray
+
+
 def step_outcome(
     unweighted: np.ndarray,
     weights: np.ndarray,
-    arrived: np.ndarray,
+    masks: StepMasks,
     contacts: np.ndarray,
-    halted: np.ndarray,
-    in_deadlock: np.ndarray,
-    acted: np.ndarray,
-    parked: np.ndarray,
     finish_code: int,
     out_of_time: bool,
-) -> tuple[np.ndarray, ...]:
+) -> StepOutcome:
     """Weighted reward terms and end flags of one step; rows of robots that did not act are zero.
 
     Args:
         unweighted: ``(K, N)`` reward terms before weighting, one row per term
             (:data:`corca_env.sim.rewards.REWARD_TERMS` order).
         weights: ``(K,)`` the weights of the terms, same order.
-        arrived: ``(N,)`` arrivals this step.
+        masks: The step's per-robot flags.
         contacts: ``(N,)`` contacts begun this step.
-        halted: ``(N,)`` the monitor's halt flags.
-        in_deadlock: ``(N,)`` the monitor's deadlock flags.
-        acted: ``(N,)`` robots that were live agents for the step.
-        parked: ``(N,)`` robots parked after the step's arrivals.
         finish_code: :data:`FINISH_CODES` of the finish mode (``park`` ends everyone together
             once all are parked, ``remove`` ends each robot on arrival, ``roam`` never).
         out_of_time: The step reached the time limit (live robots not terminated truncate).
 
     Returns:
-        ``(terms, rewards, terminated, truncated, halted, in_deadlock, collided)``: weighted
-        terms ``(N, K)``, their sums (in term order, so a zero term changes no bit of the
-        total), and ``(N,)`` flags (fresh arrays).
+        The weighted terms, their sums and the flags (fresh arrays).
     """
     k_terms, n = unweighted.shape
     terms = np.zeros((n, k_terms))
     rewards = np.zeros(n)
-    flags = np.zeros((5, n), dtype=bool)
-    _step_outcome(
-        unweighted, weights, (arrived, halted, in_deadlock, acted, parked), contacts,
-        finish_code, out_of_time, (terms, rewards, flags),
+    flags = np.zeros((6, n), dtype=bool)
+    ended = _step_outcome(
+        unweighted, weights, tuple(masks), contacts, finish_code, out_of_time,
+        (terms, rewards, flags),
     )  # fmt: skip
-    return terms, rewards, flags[0], flags[1], flags[2], flags[3], flags[4]
+    f = flags  # rows by index: unpacking the array costs half as much again
+    return StepOutcome(terms, rewards, f[0], f[1], f[2], f[3], f[4], f[5], ended)
 
 
 @numba.njit(cache=True)
 def _step_outcome(
     unweighted: np.ndarray,
     weights: np.ndarray,
-    masks: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    masks: tuple[np.ndarray, ...],
     contacts: np.ndarray,
     finish_code: int,
     out_of_time: bool,
     out: tuple[np.ndarray, np.ndarray, np.ndarray],
-) -> None:
-    """Compiled body of :func:`step_outcome`, filling the zeroed ``out``.
+) -> bool:
+    """Compiled body of :func:`step_outcome`, filling the zeroed ``out``; whether any robot ended.
 
-    ``masks`` are ``(arrived, halted, in_deadlock, acted, parked)``, ``out`` is ``(terms,
-    rewards, flags (5, N))``.
+    ``masks`` are the six :class:`StepMasks` as a plain tuple, ``out`` is ``(terms, rewards, flags
+    (6, N))``, the flags' rows in :class:`StepOutcome` order.
     """
-    arrived, halted, in_deadlock, acted, parked = masks
+    arrived, halted, in_deadlock, in_group_stall, acted, parked = masks
     terms, rewards, flags = out
     k_terms, n = unweighted.shape
     all_parked = True
     for i in range(n):
         all_parked = all_parked and parked[i]
+    ended = False
     for i in range(n):
         if not acted[i]:
             continue
@@ -215,9 +260,12 @@ def _step_outcome(
             terms[i, k] = unweighted[k, i] * weights[k]
             total += terms[i, k]
         rewards[i] = total
-        ended = (finish_code == 0 and all_parked) or (finish_code == 1 and arrived[i])
-        flags[0, i] = ended
-        flags[1, i] = out_of_time and not ended
+        terminated = (finish_code == 0 and all_parked) or (finish_code == 1 and arrived[i])
+        flags[0, i] = terminated
+        flags[1, i] = out_of_time and not terminated
         flags[2, i] = halted[i]
         flags[3, i] = in_deadlock[i]
-        flags[4, i] = contacts[i] > 0
+        flags[4, i] = in_group_stall[i]
+        flags[5, i] = contacts[i] > 0
+        ended = ended or flags[0, i] or flags[1, i]
+    return ended

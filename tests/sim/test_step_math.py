@@ -2,6 +2,8 @@ import numpy as np
 
 from corca_env.sim.step_math import (
     FINISH_CODES,
+    StepMasks,
+    StepOutcome,
     clearance_deficit,
     goal_progress,
     passing_side,
@@ -15,21 +17,24 @@ def test_goal_progress_counts_only_robots_still_driving() -> None:
     previous = np.array([2.5, 6.0, 0.5, 1.0])
     parked = np.array([False, False, False, True])
     active = np.array([True, True, True, True])
-    distances, progress, arrived = goal_progress(poses, goals, previous, parked, active, 0.3)
+    distances, progress, arrived, arrivals = goal_progress(
+        poses, goals, previous, parked, active, 0.3
+    )
     np.testing.assert_allclose(distances, [2.0, 5.0, 0.2, 0.1])
     np.testing.assert_allclose(progress, [0.5, 1.0, 0.3, 0.0])
     assert arrived.tolist() == [False, False, True, False]  # the parked robot does not re-arrive
-    _, progress, arrived = goal_progress(poses, goals, previous, parked, ~active, 0.3)
-    assert not progress.any() and not arrived.any()
+    assert arrivals == 1
+    _, progress, arrived, arrivals = goal_progress(poses, goals, previous, parked, ~active, 0.3)
+    assert not progress.any() and not arrived.any() and arrivals == 0
 
 
 WEIGHTS = np.array([1.0, 10.0, -20.0, -0.01, -0.05, 0.1, -0.5, -2.0])
 
 
-def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tuple[np.ndarray, ...]:
+def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> StepOutcome:
     progress, arrived, contacts = [0.05, -0.02, 0.0], [True, True, False], [2, 1, 0]
     passing, clearance, touching = [0.5, 1.0, 0.0], [0.2, 0.0, 0.4], [True, True, False]
-    halted, in_deadlock = [True, False, True], [False, False, True]
+    halted, in_deadlock, in_group_stall = [True, False, True], [False, False, True], [True] * 3
     time = [1.0, 1.0, 1.0]
     unweighted = np.array(
         [progress, arrived, contacts, time, halted, passing, clearance, touching], dtype=float
@@ -37,36 +42,45 @@ def _outcome(finish: str, parked: list[bool], out_of_time: bool = False) -> tupl
     return step_outcome(
         unweighted,
         WEIGHTS,
-        np.array(arrived),
+        StepMasks(
+            np.array(arrived),
+            np.array(halted),
+            np.array(in_deadlock),
+            np.array(in_group_stall),
+            np.array([True, False, True]),
+            np.array(parked),
+        ),
         np.array(contacts),
-        np.array(halted),
-        np.array(in_deadlock),
-        np.array([True, False, True]),
-        np.array(parked),
         FINISH_CODES[finish],
         out_of_time,
     )
 
 
 def test_step_outcome_weighs_each_term_and_zeroes_robots_that_did_not_act() -> None:
-    terms, rewards, _, _, halted, in_deadlock, collided = _outcome("roam", [False] * 3)
+    terms, rewards, _, _, halted, in_deadlock, in_group_stall, collided, ended = _outcome(
+        "roam", [False] * 3
+    )
     np.testing.assert_allclose(terms[0], [0.05, 10.0, -40.0, -0.01, -0.05, 0.05, -0.1, -2.0])
     assert not terms[1].any() and rewards[1] == 0.0
     assert rewards[0] == sum(terms[0].tolist())  # in order, so a term at 0 changes no bit
     assert rewards[2] == -0.01 - 0.05 - 0.2
     assert halted.tolist() == [True, False, True]
     assert in_deadlock.tolist() == [False, False, True]
+    assert in_group_stall.tolist() == [True, False, True]  # only robots that acted
     assert collided.tolist() == [True, False, False]
+    assert not ended
 
 
 def test_step_outcome_ends_episodes_by_finish_mode() -> None:
-    assert not _outcome("park", [True, True, False])[2].any()  # park: all together, when all are
-    assert _outcome("park", [True] * 3)[2].tolist() == [True, False, True]
-    assert _outcome("remove", [True, True, False])[2].tolist() == [True, False, False]
-    assert not _outcome("roam", [True] * 3)[2].any()
-    _, _, terminated, truncated, *_ = _outcome("remove", [True, True, False], out_of_time=True)
-    assert terminated.tolist() == [True, False, False]
-    assert truncated.tolist() == [False, False, True]  # never both, never for robots not acting
+    waiting = _outcome("park", [True, True, False])  # park: all together, when all are
+    assert not waiting.terminated.any() and not waiting.ended
+    assert _outcome("park", [True] * 3).terminated.tolist() == [True, False, True]
+    assert _outcome("remove", [True, True, False]).terminated.tolist() == [True, False, False]
+    assert not _outcome("roam", [True] * 3).ended
+    late = _outcome("remove", [True, True, False], out_of_time=True)
+    assert late.terminated.tolist() == [True, False, False]
+    assert late.truncated.tolist() == [False, False, True]  # never both, never for robots idle
+    assert late.ended
 
 
 def _passing(lateral_m: float, other_heading: float = np.pi, ahead_m: float = 0.6) -> float:
