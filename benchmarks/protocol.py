@@ -28,7 +28,10 @@ from corca_env.policies.team import make_team, policy_seeds
 from corca_env.sensors import base as sensor_base
 from corca_env.sim import episode as episode_module
 
-INNER_PHASES = ("physics", "neighbour search", "sonar", "perception", "metrics", "observation")
+INNER_PHASES = (
+    "physics", "neighbour search", "sonar", "perception", "estimate scoring", "metrics",
+    "observation",
+)  # fmt: skip
 """The phases timed inside the env step; what is left of the step is its bookkeeping.
 
 The neighbour search is the sensor suite's candidate lists, which sonar and perception share
@@ -81,17 +84,24 @@ def _run(env: Any, policy: str, seed: int) -> None:
         env.step_array(team.act_batch(env.observation_batch()))
 
 
-def breakdown(policy: str, duration_s: float, seed: int = 0) -> dict[str, float]:
+def breakdown(
+    policy: str, duration_s: float, perception: str = "exact", seed: int = 0
+) -> dict[str, float]:
     """Microseconds per control step spent in each phase of one profiled roaming episode.
 
     A short untimed episode first loads the compiled kernels (a fresh process reads them from
-    numba's cache on first call, which would otherwise count as step time).
+    numba's cache on first call, which would otherwise count as step time). With an estimated
+    ``perception`` model, "perception" is the estimator and "estimate scoring" the metrics'
+    comparison of its output with the truth.
     """
     totals: dict[str, float] = defaultdict(float)
-    _run(corca_env.parallel_env("roaming", duration_s=10.0), policy, seed)
-    env = corca_env.parallel_env("roaming", duration_s=duration_s)
+    model = {"model": perception}
+    _run(corca_env.parallel_env("roaming", duration_s=10.0, perception=model), policy, seed)
+    env = corca_env.parallel_env("roaming", duration_s=duration_s, perception=model)
     env.reset(seed=seed)
     core = env.core
+    if core.quality is not None:
+        core.quality.update = _timed("estimate scoring", totals, core.quality.update)  # type: ignore[method-assign]
     core.world.step = _timed("physics", totals, core.world.step)  # type: ignore[method-assign]
     sonar, neighbors = core.sensors.sensors
     sonar.measure = _timed("sonar", totals, sonar.measure)  # type: ignore[method-assign]
@@ -198,12 +208,12 @@ def main() -> None:
     first = next(iter(walls))
     for model, wall in list(walls.items())[1:]:
         print(f"wall time {model} / {first}: {wall / walls[first]:.2f}")
-    for name in names if not args.no_breakdown else ():
-        runs = [breakdown(name, 300.0) for _ in range(args.profile_repeats)]
-        best = {phase: min(run[phase] for run in runs) for phase in runs[0]}
+    for name, model in [(n, m) for n in names for m in models] if not args.no_breakdown else ():
+        runs = [breakdown(name, 300.0, model) for _ in range(args.profile_repeats)]
+        best = {phase: min(run[phase] for run in runs) for phase in runs[0] if runs[0][phase]}
         print(
-            f"per-step cost, {name} (one 300 s episode in this process, fastest of"
-            f" {args.profile_repeats} per phase), microseconds:"
+            f"per-step cost, {name}, {model} perception (one 300 s episode in this process,"
+            f" fastest of {args.profile_repeats} per phase), microseconds:"
         )
         for phase, us in sorted(best.items(), key=lambda kv: -kv[1]):
             print(f"  {phase:40s} {us:8.1f}")
