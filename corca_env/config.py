@@ -208,6 +208,10 @@ class TrackerConfig:
         radius_inflation_max_m: ... capped at this inflation.
         near_m: Within this centre distance a miss is worse than a ghost: tentative tracks are
             reported too, and a confirmed track may coast for ``near_coast_max_steps``.
+        near_ahead_m: Tentative tracks within ``ahead_half_angle_deg`` of the heading are
+            reported out to this centre distance (where a robot coming head-on is first
+            echoed, before it is confirmed); below ``near_m`` it changes nothing.
+        ahead_half_angle_deg: Half-angle of that sector about the heading.
         cone_overlap_tol_m: ``cone`` model only: a ring neighbour whose cone overlaps a beam's
             and reads the same range within this sees the same object (it lies in the
             overlap); one reading longer sees nothing there (it lies outside). Narrows each
@@ -271,6 +275,8 @@ class TrackerConfig:
     radius_std_gain: float = 1.0
     radius_inflation_max_m: float = 0.2
     near_m: float = 1.5
+    near_ahead_m: float = 2.0
+    ahead_half_angle_deg: float = 30.0
     near_coast_max_steps: int = 50
     tentative_inflation_m: float = 0.1
     velocity_deadband_std: float = 1.0
@@ -297,12 +303,19 @@ class TrackerConfig:
             "wall_margin_m", "wall_margin_per_m", "center_offset_m", "cone_across_gain",
             "spawn_exclusion_m", "tentative_max_miss_steps", "negative_core_shrink_m",
             "negative_margin_m", "merge_m", "radius_std_gain", "radius_inflation_max_m", "near_m",
-            "near_coast_max_steps", "tentative_inflation_m", "velocity_deadband_std", "gap_push_m",
-            "cone_overlap_tol_m", "edge_entry_m", "edge_exit_m", "edge_std_m", "edge_min_move_m",
-            "report_coast_max_steps", "report_coast_near_m",
+            "near_ahead_m", "near_coast_max_steps", "tentative_inflation_m",
+            "velocity_deadband_std", "gap_push_m", "cone_overlap_tol_m", "edge_entry_m",
+            "edge_exit_m", "edge_std_m", "edge_min_move_m", "report_coast_max_steps",
+            "report_coast_near_m", "ahead_half_angle_deg",
         ):  # fmt: skip
             value = getattr(self, name)
             require(value >= 0, f"{prefix}{name}", value, "a value >= 0")
+        require(
+            self.ahead_half_angle_deg <= 90,
+            f"{prefix}ahead_half_angle_deg",
+            self.ahead_half_angle_deg,
+            "an angle <= 90 degrees",
+        )
         require(self.max_tracks <= 64, f"{prefix}max_tracks", self.max_tracks, "an integer <= 64")
         require(
             self.confirm_window <= 62,

@@ -131,6 +131,8 @@ class SonarTracker:
         prm[kernels.P_COAST_DECAY] = math.exp(-dt_s / tracker.coast_speed_decay_s)
         prm[kernels.P_COAST_ACCEL_VAR] = tracker.coast_accel_std_mps2**2
         prm[kernels.P_NEAR] = tracker.near_m
+        prm[kernels.P_NEAR_AHEAD] = tracker.near_ahead_m
+        prm[kernels.P_AHEAD_COS] = math.cos(math.radians(tracker.ahead_half_angle_deg))
         prm[kernels.P_NEAR_COAST] = tracker.near_coast_max_steps
         prm[kernels.P_TENT_EXTRA] = tracker.tentative_inflation_m
         prm[kernels.P_VEL_DEADBAND] = tracker.velocity_deadband_std

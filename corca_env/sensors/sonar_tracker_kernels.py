@@ -62,7 +62,9 @@ P_EDGE_VAR = 42
 P_EDGE_MIN_MOVE = 43
 P_REPORT_COAST = 44
 P_REPORT_NEAR = 45
-NUM_PARAMS = 46
+P_NEAR_AHEAD = 46
+P_AHEAD_COS = 47
+NUM_PARAMS = 48
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
@@ -487,7 +489,7 @@ def tracker_step(
 
     Returns:
         ``(table (N, T, 5), counts (N,))``: confirmed tracks and tentative ones nearer than
-        ``P_NEAR``, nearest first.
+        ``P_NEAR`` (``P_NEAR_AHEAD`` within the sector ahead, ``P_AHEAD_COS``), nearest first.
     """
     n, beams = ranges.shape
     slots = state_x.shape[1]
@@ -784,7 +786,9 @@ def tracker_step(
                 continue
             d = math.hypot(state_x[i, t, 0] - poses[i, 0], state_x[i, t, 1] - poses[i, 1])
             if status[i, t] == TENTATIVE and d >= prm[P_NEAR]:
-                continue
+                ahead = (state_x[i, t, 0] - poses[i, 0]) * c + (state_x[i, t, 1] - poses[i, 1]) * s
+                if d >= prm[P_NEAR_AHEAD] or ahead < d * prm[P_AHEAD_COS]:
+                    continue
             if since[i, t] > prm[P_REPORT_COAST] and d >= prm[P_REPORT_NEAR]:
                 continue  # kept for re-pairing, not reported: its memory has gone stale
             slot = k

@@ -214,6 +214,8 @@ def test_inactive_robots_report_nothing() -> None:
         ("wall_margin_m", -0.1),
         ("max_tracks", 100),
         ("transit_sigma_across_m", 0.0),
+        ("near_ahead_m", -1.0),
+        ("ahead_half_angle_deg", 120.0),
     ],
 )
 def test_bad_parameters_name_the_field(field: str, value: float) -> None:
@@ -307,8 +309,25 @@ def test_a_near_robot_is_reported_on_its_first_echo_with_a_wider_radius(
     assert counts[0] == int(reported)  # tentative: reported only within near_m
     if reported:
         assert table[0, 0, 4] >= ROBOT.radius_m + TrackerConfig().tentative_inflation_m
-    _, counts = _feed(_tracker(2, sonar, near_m=0.0), poses, ranges)
-    assert counts[0] == 0  # without near_m, only confirmed tracks
+    _, counts = _feed(_tracker(2, sonar, near_m=0.0, near_ahead_m=0.0), poses, ranges)
+    assert counts[0] == 0  # without near_m and near_ahead_m, only confirmed tracks
+
+
+@pytest.mark.parametrize(
+    ("bearing_deg", "near_ahead_m", "reported"),
+    [(3.0, 2.0, True), (60.0, 2.0, False), (3.0, 1.5, False)],
+    ids=["ahead", "to-the-side", "sector-off"],
+)
+def test_a_robot_first_echoed_ahead_is_reported_farther_out_than_one_to_the_side(
+    bearing_deg: float, near_ahead_m: float, reported: bool
+) -> None:
+    """1.8 m away: beyond ``near_m`` (1.5 m), inside the sector ahead's ``near_ahead_m``."""
+    sonar = SonarConfig()
+    angle = math.radians(bearing_deg)
+    poses = np.array([[0.0, 0.0, 0.0], [1.8 * math.cos(angle), 1.8 * math.sin(angle), 0.0]])
+    ranges = _scan(poses, sonar, np.random.default_rng(0))
+    _, counts = _feed(_tracker(2, sonar, near_ahead_m=near_ahead_m), poses, ranges)
+    assert counts[0] == int(reported)  # one echo: a tentative track, not yet confirmed
 
 
 @pytest.mark.parametrize(("deadband", "standing"), [(1.0, True), (0.0, False)])
