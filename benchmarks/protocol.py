@@ -16,6 +16,7 @@ process, and prints each one's wall time over the first's.
 from __future__ import annotations
 
 import argparse
+import functools
 import tempfile
 import time
 from collections import defaultdict
@@ -53,12 +54,13 @@ def _timed(name: str, totals: dict[str, float], fn: Callable[..., Any]) -> Calla
     return wrapper
 
 
+@functools.cache
 def timer_cost_s(calls: int = 200_000) -> float:
     """Seconds one :func:`_timed` wrapper adds to a call (a no-op timed against itself).
 
     The env step is timed around its timed phases, so each wrapped call inside it adds this
     to the step; :func:`breakdown` takes it off the bookkeeping rather than charge the env
-    for the profiler.
+    for the profiler. Measured once per process.
     """
     totals: dict[str, float] = defaultdict(float)
 

@@ -95,7 +95,7 @@ class Episode:
         self._rewards = RewardTable(config.reward)
         self._master_rng: np.random.Generator | None = None
         self._held: np.ndarray | None = None
-        self._in_play = np.zeros(self.num_robots, dtype=bool)
+        self._in_play = read_only(np.zeros(self.num_robots, dtype=bool))
         self._no_contacts = read_only(np.zeros(self.num_robots, dtype=np.int64))
         self.live = read_only(np.zeros(self.num_robots, dtype=bool))
         """Robots that act in the next step (read-only; replaced when robots leave)."""

@@ -226,8 +226,9 @@ def step_outcome(
         unweighted, weights, tuple(masks), contacts, finish_code, out_of_time,
         (terms, rewards, flags),
     )  # fmt: skip
-    f = flags  # rows by index: unpacking the array costs half as much again
-    return StepOutcome(terms, rewards, f[0], f[1], f[2], f[3], f[4], f[5], ended)
+    return StepOutcome(  # rows by index: unpacking the array costs half as much again
+        terms, rewards, flags[0], flags[1], flags[2], flags[3], flags[4], flags[5], ended
+    )
 
 
 @numba.njit(cache=True)
