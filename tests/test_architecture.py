@@ -145,16 +145,14 @@ MAX_PARAMETERS = 10
 # Kernels that still take more than MAX_PARAMETERS arguments, with their count today. The list may
 # only shrink: a new wide function fails the test, and so does a listed one that got narrower
 # (take it off the list). RVO2's obstacle routine keeps its shape: it mirrors RVO2's
-# computeNewVelocity argument for argument so the differential test reads line by line. The
-# sonar tracker's step takes its state arrays one by one. Per-step kernels group their arrays in
-# plain tuples, not named ones: numba types a named tuple argument in Python, several times the
-# cost of a plain one (docs/performance.md).
+# computeNewVelocity argument for argument so the differential test reads line by line.
+# Per-step kernels group their arrays in plain tuples, not named ones: numba types a named tuple
+# argument in Python, several times the cost of a plain one (docs/performance.md).
 WIDE_FUNCTIONS = {
     ("policies/orca/lines.py", "add_agent_lines"): 12,
     ("policies/orca/velocity.py", "build_lines"): 13,
     ("policies/orca/velocity.py", "compute_new_velocity"): 14,
     ("policies/orca/velocity.py", "compute_new_velocities"): 11,
-    ("sensors/sonar_tracker_kernels.py", "tracker_step"): 11,
 }
 
 

@@ -83,51 +83,49 @@ def first_returns(
 
 @numba.njit(cache=True)
 def score_step(
-    positions: np.ndarray,
-    velocities: np.ndarray,
-    active: np.ndarray,
-    table: np.ndarray,
-    counts: np.ndarray,
+    truth: tuple[np.ndarray, np.ndarray, np.ndarray],
+    estimate: tuple[np.ndarray, np.ndarray],
     walls: np.ndarray,
     recall_range_m: float,
     match_m: float,
     counters: np.ndarray,
     seen_s: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+    errors: np.ndarray,
+    start: int,
+) -> int:
     """Match and score one step of every robot; add to ``counters`` in place.
 
     Greedy matching: the closest (estimate, robot) pair of those still both unmatched, ties to
     the lower estimate then robot index, until the closest left is farther than ``match_m``.
 
     Args:
-        positions: ``(N, 2)`` true centres.
-        velocities: ``(N, 2)`` true velocities.
-        active: ``(N,)`` robots that take part (inactive ones are neither observers nor truth).
-        table: ``(N, K, 5)`` estimates ``(rel_px, rel_py, vx, vy, radius)``.
-        counts: ``(N,)`` estimates per robot.
+        truth: ``(positions (N, 2), velocities (N, 2), active (N,))``: true centres and
+            velocities, and the robots that take part (inactive ones are neither observers nor
+            truth). A plain tuple: numba types it in C.
+        estimate: ``(table (N, K, 5), counts (N,))``: estimates ``(rel_px, rel_py, vx, vy,
+            radius)`` and how many per robot.
         walls: ``(W, 4)`` known walls (line of sight for recall).
         recall_range_m: True neighbours within this centre distance count for recall.
         match_m: Largest centre distance of a match.
         counters: ``(NUM_COUNTERS,)`` int64 totals (``NEAR`` ... ``FOUND_RECENT``), in place.
         seen_s: ``(N, N)`` seconds since robot ``j`` was last a first return of robot ``i``'s
             beams (0: now; inf: never), or ``(0, 0)`` to skip the visibility counters.
+        errors: ``(2, capacity)`` position and velocity errors of matched pairs; this step's
+            go to columns ``start`` on, which must leave room for ``N * (N - 1)``.
+        start: Matched pairs recorded so far.
 
     Returns:
-        ``(position errors, velocity errors)`` of this step's matched pairs.
+        Matched pairs recorded after this step.
     """
+    positions, velocities, active = truth
+    table, counts = estimate
     n = positions.shape[0]
     width = table.shape[1]
     gaps = np.empty((width, n))
     used_e = np.zeros(width, dtype=np.bool_)
     used_r = np.zeros(n, dtype=np.bool_)
     matched = np.zeros(n, dtype=np.bool_)
-    total = 0
-    for i in range(n):
-        if active[i]:
-            total += min(int(counts[i]), n - 1)
-    pos_err = np.empty(total)
-    vel_err = np.empty(total)
-    m = 0
+    m = start
     for i in range(n):
         if not active[i]:
             continue
@@ -160,10 +158,10 @@ def score_step(
                 if best_e < 0 or best > match_m:
                     break
                 used_e[best_e] = used_r[best_j] = matched[best_j] = True
-                pos_err[m] = best
+                errors[0, m] = best
                 vx = table[i, best_e, 2] - velocities[best_j, 0]
                 vy = table[i, best_e, 3] - velocities[best_j, 1]
-                vel_err[m] = math.sqrt(vx * vx + vy * vy)
+                errors[1, m] = math.sqrt(vx * vx + vy * vy)
                 m += 1
                 pairs += 1
         counters[GHOSTS] += int(counts[i]) - pairs
@@ -188,7 +186,7 @@ def score_step(
                 if seen_s[i, j] <= RECENT_S:
                     counters[NEAR_RECENT] += 1
                     counters[FOUND_RECENT] += matched[j]
-    return pos_err[:m], vel_err[:m]
+    return m
 
 
 class EstimationQuality:
@@ -219,8 +217,8 @@ class EstimationQuality:
         self.recall_range_m = float(recall_range_m)
         self.match_m = float(match_m)
         self.counters = np.zeros(NUM_COUNTERS, dtype=np.int64)
-        self._pos_err: list[np.ndarray] = []
-        self._vel_err: list[np.ndarray] = []
+        self._errors = np.empty((2, 1024))  # matched pairs' position and velocity errors
+        self._matched = 0
 
     def reset_walls(self, walls: np.ndarray) -> None:
         """Use another wall map from now on (a new episode's: forgets who was seen when)."""
@@ -252,15 +250,24 @@ class EstimationQuality:
             if self._seen_s.shape != (n, n):
                 self._seen_s = np.full((n, n), np.inf)
             self._seen_s = np.where(first_return, 0.0, self._seen_s + self.dt_s)
-        pos_err, vel_err = score_step(
-            np.asarray(positions, dtype=np.float64), np.asarray(velocities, dtype=np.float64),
-            np.asarray(active, dtype=np.bool_), np.asarray(table, dtype=np.float64),
-            np.asarray(counts, dtype=np.int64), self.walls, self.recall_range_m, self.match_m,
-            self.counters, self._seen_s if first_return is not None else self._unseen,
+        needed = self._matched + n * max(n - 1, 0)
+        if needed > self._errors.shape[1]:  # grow geometrically: amortized O(1) per pair
+            grown = np.empty((2, max(needed, 2 * self._errors.shape[1])))
+            grown[:, : self._matched] = self._errors[:, : self._matched]
+            self._errors = grown
+        self._matched = score_step(
+            (np.asarray(positions, dtype=np.float64), np.asarray(velocities, dtype=np.float64),
+             np.asarray(active, dtype=np.bool_)),
+            (np.asarray(table, dtype=np.float64), np.asarray(counts, dtype=np.int64)),
+            self.walls, self.recall_range_m, self.match_m, self.counters,
+            self._seen_s if first_return is not None else self._unseen, self._errors,
+            self._matched,
         )  # fmt: skip
-        if len(pos_err):
-            self._pos_err.append(pos_err)
-            self._vel_err.append(vel_err)
+
+    @property
+    def matched_errors(self) -> np.ndarray:
+        """``(2, pairs)`` position (m) and velocity (m/s) errors of every matched pair so far."""
+        return self._errors[:, : self._matched]
 
     def summary(self) -> dict[str, float]:
         """Recall, median and p90 errors of matched estimates, ghosts per robot-step.
@@ -268,8 +275,7 @@ class EstimationQuality:
         ``recall_2p5m_visible`` and ``recall_2p5m_seen_1s`` are there only when
         :meth:`update` was given the first returns.
         """
-        pos = np.concatenate(self._pos_err) if self._pos_err else np.zeros(0)
-        vel = np.concatenate(self._vel_err) if self._vel_err else np.zeros(0)
+        pos, vel = self.matched_errors
         c = self.counters
 
         def pct(values: np.ndarray, q: float) -> float:

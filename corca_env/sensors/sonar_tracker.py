@@ -83,11 +83,10 @@ class SonarTracker:
         self.sonar = sonar
         self.num_robots = num_robots
         mounts, angles = ray_pattern(sonar)
-        self._rays = np.ascontiguousarray(np.column_stack((mounts, angles)), dtype=np.float64)
-        self._axes = np.ascontiguousarray(
-            np.column_stack((MOUNTS_BODY_M, np.radians(HEADINGS_DEG))), dtype=np.float64
-        )
-        self._walls = np.ascontiguousarray(np.asarray(walls, dtype=np.float64).reshape(-1, 4))
+        headings = np.radians(HEADINGS_DEG)
+        rays = np.column_stack((mounts, angles, np.cos(angles), np.sin(angles)))
+        axes = np.column_stack((MOUNTS_BODY_M, headings, np.cos(headings), np.sin(headings)))
+        walls_flat = np.ascontiguousarray(np.asarray(walls, dtype=np.float64).reshape(-1, 4))
         core = max(inscribed_radius(np.asarray(corners_body)) - tracker.negative_core_shrink_m, 0.0)
         cone_half = math.radians(sonar.cone_fov_deg) / 2 if sonar.model == "cone" else 0.0
         noise = sonar.noise_std_m
@@ -143,7 +142,13 @@ class SonarTracker:
         prm[kernels.P_EDGE_MIN_MOVE] = tracker.edge_min_move_m
         prm[kernels.P_REPORT_COAST] = tracker.report_coast_max_steps
         prm[kernels.P_REPORT_NEAR] = tracker.report_coast_near_m
-        self._params = prm
+        prm[kernels.P_REACH] = float(np.hypot(mounts[:, 0], mounts[:, 1]).max())
+        self._geometry = (
+            np.ascontiguousarray(rays, dtype=np.float64),
+            np.ascontiguousarray(axes, dtype=np.float64),
+            walls_flat,
+            prm,
+        )
         slots = tracker.max_tracks
         self._x = np.zeros((num_robots, slots, 4))
         self._p = np.zeros((num_robots, slots, 4, 4))
@@ -151,6 +156,7 @@ class SonarTracker:
         self._status = self._ints[:, :, kernels.I_STATUS]  # views, for reading
         self._since = self._ints[:, :, kernels.I_SINCE]
         self._memory = np.zeros((num_robots, kernels.M_RANGES + NUM_TRANSDUCERS))
+        self._state = (self._x, self._p, self._ints, self._memory)
 
     def reset(self) -> None:
         """Forget every track (a new episode)."""
@@ -186,9 +192,11 @@ class SonarTracker:
                 f"{ranges.shape} and {pose_rows.shape}"
             )
         del velocities
-        table, counts = kernels.tracker_step(
-            ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._rays,
-            self._axes, self._walls, self._params, self._x, self._p, self._ints, self._memory,
+        table = np.empty((*self._x.shape[:2], 5))
+        counts = np.empty(n, dtype=np.int64)
+        width = kernels.tracker_step(
+            ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._geometry,
+            self._state, (table, counts),
         )  # fmt: skip
-        width = max(int(counts.max()), 1) if n else 1
-        return table[:, :width].copy(), counts
+        # fresh arrays every step: a caller may keep an earlier step's table
+        return (table if width == table.shape[1] else table[:, :width].copy()), counts

@@ -64,7 +64,8 @@ P_REPORT_COAST = 44
 P_REPORT_NEAR = 45
 P_NEAR_AHEAD = 46
 P_AHEAD_COS = 47
-NUM_PARAMS = 48
+P_REACH = 48
+NUM_PARAMS = 49
 
 FREE, TENTATIVE, CONFIRMED = 0, 1, 2
 
@@ -460,37 +461,37 @@ def tracker_step(
     ranges: np.ndarray,
     poses: np.ndarray,
     active: np.ndarray,
-    rays_body: np.ndarray,
-    axes_body: np.ndarray,
-    walls: np.ndarray,
-    prm: np.ndarray,
-    state_x: np.ndarray,
-    state_p: np.ndarray,
-    ints: np.ndarray,
-    memory: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Advance every robot's tracks by one step and return the neighbour table.
+    geometry: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    state: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    out: tuple[np.ndarray, np.ndarray],
+) -> int:
+    """Advance every robot's tracks by one step and write the neighbour table.
 
     Args:
         ranges: ``(N, B)`` sonar readings.
         poses: ``(N, 3)`` own poses ``(x, y, heading)``.
         active: ``(N,)`` robots that sense this step (the others' tracks are cleared).
-        rays_body: ``(B * k, 3)`` body-frame rays ``(x, y, direction)``, transducer-major.
-        axes_body: ``(B, 3)`` transducer positions and headings ``(x, y, heading)``.
-        walls: ``(W, 4)`` known wall segments.
-        prm: Packed parameters (``P_*`` indices).
-        state_x: ``(N, T, 4)`` track states ``(px, py, vx, vy)``, world frame (in place).
-        state_p: ``(N, T, 4, 4)`` covariances (in place).
-        ints: ``(N, T, NUM_INTS)`` integer track state (``I_*`` columns: status, paired
-            history, steps unpaired, contradicted steps, age, last paired beams), in place.
-        memory: ``(N, M_RANGES + B)`` each robot's own pose and readings of its last step and
-            whether they are valid (``M_*`` columns), in place: the beam-to-beam transits need
-            where each beam was a step ago.
+        geometry: What a step never changes, a plain tuple (numba types it in C):
+            ``rays_body`` ``(B * k, 5)`` body-frame rays ``(x, y, direction, cos, sin)``,
+            transducer-major; ``axes_body`` ``(B, 5)`` transducer positions and headings
+            ``(x, y, heading, cos, sin)``; ``walls`` ``(W, 4)`` known wall segments; ``prm`` the
+            packed parameters (``P_*`` indices).
+        state: The tracks, updated in place: ``x`` ``(N, T, 4)`` states ``(px, py, vx, vy)``,
+            world frame; ``p`` ``(N, T, 4, 4)`` covariances; ``ints`` ``(N, T, NUM_INTS)``
+            integer state (``I_*`` columns: status, paired history, steps unpaired,
+            contradicted steps, age, last paired beams); ``memory`` ``(N, M_RANGES + B)`` each
+            robot's own pose and readings of its last step and whether they are valid (``M_*``
+            columns): the beam-to-beam transits need where each beam was a step ago.
+        out: ``(table (N, T, 5), counts (N,))``, written: confirmed tracks and tentative ones
+            nearer than ``P_NEAR`` (``P_NEAR_AHEAD`` within the sector ahead, ``P_AHEAD_COS``),
+            nearest first, zero past each robot's count.
 
     Returns:
-        ``(table (N, T, 5), counts (N,))``: confirmed tracks and tentative ones nearer than
-        ``P_NEAR`` (``P_NEAR_AHEAD`` within the sector ahead, ``P_AHEAD_COS``), nearest first.
+        The largest count, at least 1 (the table's useful width).
     """
+    rays_body, axes_body, walls, prm = geometry
+    state_x, state_p, ints, memory = state
+    table, counts = out
     n, beams = ranges.shape
     slots = state_x.shape[1]
     status = ints[:, :, I_STATUS]
@@ -500,14 +501,14 @@ def tracker_step(
     age = ints[:, :, I_AGE]
     rays = rays_body.shape[0]
     per = rays // beams
-    ray_mounts, ray_angles = rays_body[:, :2], rays_body[:, 2]
+    ray_mounts, ray_c, ray_s = rays_body[:, :2], rays_body[:, 3], rays_body[:, 4]
     axis_mounts, axis_angles = axes_body[:, :2], axes_body[:, 2]
+    axis_c, axis_s = axes_body[:, 3], axes_body[:, 4]
     geo = np.zeros((beams, NUM_GEO))
     dt, range_max = prm[P_DT], prm[P_RANGE_MAX]
     core = prm[P_CORE]
     window = int(prm[P_CONFIRM_WINDOW])
-    table = np.zeros((n, slots, 5))
-    counts = np.zeros(n, dtype=np.int64)
+    table[:] = 0.0
     ox, oy, dx, dy = np.empty(rays), np.empty(rays), np.empty(rays), np.empty(rays)
     echo = np.zeros(beams, dtype=np.bool_)
     ex, ey = np.empty(beams), np.empty(beams)
@@ -522,14 +523,15 @@ def tracker_step(
     paired = np.empty(slots, dtype=np.bool_)
     masks = np.zeros(slots, dtype=np.int64)
     wall_gap = np.empty(walls.shape[0])
-    reach = 0.0  # farthest ray origin from the centre of rotation
-    for r in range(rays):
-        reach = max(reach, math.hypot(ray_mounts[r, 0], ray_mounts[r, 1]))
+    reach = prm[P_REACH]
     order = np.empty(slots, dtype=np.int64)
     dist = np.empty(slots)
-    ray_c, ray_s = np.cos(ray_angles), np.sin(ray_angles)  # rotated by each heading below
-    axis_c, axis_s = np.cos(axis_angles), np.sin(axis_angles)
+    cones = prm[P_CONE_HALF] > 0.0
+    offset[:] = 0.0
+    lat[:] = 0.0
+    width = 1
     for i in range(n):
+        counts[i] = 0
         if not active[i]:
             status[i, :] = FREE
             memory[i, M_VALID] = 0.0
@@ -565,7 +567,8 @@ def tracker_step(
             ex[b] = mx + reading * ux[b]
             ey[b] = my + reading * uy[b]
         # ---- cone bearings: where the echo lies within the cone, from the ring neighbours
-        _cone_bearings(ranges[i], axis_angles, prm, offset, lat)
+        if cones:
+            _cone_bearings(ranges[i], axis_angles, prm, offset, lat)
         for b in range(beams):
             if offset[b] != 0.0:
                 co, so = math.cos(offset[b]), math.sin(offset[b])
@@ -800,6 +803,7 @@ def tracker_step(
             order[slot] = t
             k += 1
         counts[i] = k
+        width = max(width, k)
         memory[i, M_X], memory[i, M_Y], memory[i, M_HEADING] = poses[i, 0], poses[i, 1], poses[i, 2]
         memory[i, M_RANGES : M_RANGES + beams] = ranges[i]
         memory[i, M_VALID] = 1.0
@@ -817,4 +821,4 @@ def tracker_step(
             if status[i, t] == TENTATIVE:
                 inflation += prm[P_TENT_EXTRA]
             table[i, slot, 4] = prm[P_RADIUS] + inflation
-    return table, counts
+    return width

@@ -60,7 +60,7 @@ def test_compiled_scoring_matches_the_python_loop_it_replaced() -> None:
     assert (c[GHOSTS], c[ROBOT_STEPS], c[NEAR], c[NEAR_ALL], c[FOUND], c[FOUND_ALL]) == (
         4629, 2856, 2476, 3978, 1461, 2331,
     )  # fmt: skip
-    pos, vel = np.concatenate(quality._pos_err), np.concatenate(quality._vel_err)
+    pos, vel = quality.matched_errors
     assert len(pos) == 10385
     assert float(pos.sum()) == 2444.0296053860543
     assert float(vel.sum()) == 1448.121237753966
@@ -83,7 +83,7 @@ def test_greedy_matching_takes_the_nearest_pair_first() -> None:
     table[0, 1, :2] = [1.8, 0.0]
     quality = EstimationQuality()
     quality.update(positions, np.zeros((3, 2)), np.ones(3, bool), table, np.array([2, 0, 0]))
-    np.testing.assert_allclose(np.sort(quality._pos_err[0]), [0.1, 0.2])
+    np.testing.assert_allclose(np.sort(quality.matched_errors[0]), [0.1, 0.2])
     assert quality.counters[GHOSTS] == 0
 
 
