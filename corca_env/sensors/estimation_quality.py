@@ -121,7 +121,11 @@ def score_step(
     table, counts = estimate
     n = positions.shape[0]
     width = table.shape[1]
-    gaps = np.empty((width, n))
+    # candidate pairs within match_m, by (gap, estimate, robot): the greedy matching takes
+    # the first whose estimate and robot are both still free
+    cand_gap = np.empty(width * n)
+    cand_e = np.empty(width * n, dtype=np.int64)
+    cand_j = np.empty(width * n, dtype=np.int64)
     used_e = np.zeros(width, dtype=np.bool_)
     used_r = np.zeros(n, dtype=np.bool_)
     matched = np.zeros(n, dtype=np.bool_)
@@ -133,37 +137,37 @@ def score_step(
         k = int(counts[i])
         used_r[:] = False
         matched[:] = False
-        others = 0
-        for j in range(n):
-            if active[j] and j != i:
-                others += 1
+        candidates = 0
+        for e in range(k):
+            used_e[e] = False
+            ex = positions[i, 0] + table[i, e, 0]
+            ey = positions[i, 1] + table[i, e, 1]
+            for j in range(n):
+                if not active[j] or j == i:
+                    continue
+                gx, gy = ex - positions[j, 0], ey - positions[j, 1]
+                gap = math.sqrt(gx * gx + gy * gy)
+                if gap > match_m:
+                    continue
+                slot = candidates  # insertion after equal gaps keeps (estimate, robot) order
+                while slot > 0 and cand_gap[slot - 1] > gap:
+                    cand_gap[slot] = cand_gap[slot - 1]
+                    cand_e[slot], cand_j[slot] = cand_e[slot - 1], cand_j[slot - 1]
+                    slot -= 1
+                cand_gap[slot], cand_e[slot], cand_j[slot] = gap, e, j
+                candidates += 1
         pairs = 0
-        if k > 0 and others > 0:
-            for e in range(k):
-                used_e[e] = False
-                ex = positions[i, 0] + table[i, e, 0]
-                ey = positions[i, 1] + table[i, e, 1]
-                for j in range(n):
-                    if active[j] and j != i:
-                        gx, gy = ex - positions[j, 0], ey - positions[j, 1]
-                        gaps[e, j] = math.sqrt(gx * gx + gy * gy)
-            while True:
-                best, best_e, best_j = math.inf, -1, -1
-                for e in range(k):
-                    if used_e[e]:
-                        continue
-                    for j in range(n):
-                        if active[j] and j != i and not used_r[j] and gaps[e, j] < best:
-                            best, best_e, best_j = gaps[e, j], e, j
-                if best_e < 0 or best > match_m:
-                    break
-                used_e[best_e] = used_r[best_j] = matched[best_j] = True
-                errors[0, m] = best
-                vx = table[i, best_e, 2] - velocities[best_j, 0]
-                vy = table[i, best_e, 3] - velocities[best_j, 1]
-                errors[1, m] = math.sqrt(vx * vx + vy * vy)
-                m += 1
-                pairs += 1
+        for c in range(candidates):
+            e, j = cand_e[c], cand_j[c]
+            if used_e[e] or used_r[j]:
+                continue
+            used_e[e] = used_r[j] = matched[j] = True
+            errors[0, m] = cand_gap[c]
+            vx = table[i, e, 2] - velocities[j, 0]
+            vy = table[i, e, 3] - velocities[j, 1]
+            errors[1, m] = math.sqrt(vx * vx + vy * vy)
+            m += 1
+            pairs += 1
         counters[GHOSTS] += int(counts[i]) - pairs
         for j in range(n):
             if not active[j] or j == i:
