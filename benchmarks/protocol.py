@@ -10,21 +10,26 @@ printed. Prints the wall time, simulated seconds per wall second and the breakdo
 the set; ``--backend ray`` runs the episodes as Ray tasks (the ray extra; its wall time
 includes Ray's start-up).
 ``--perception exact,sonar`` runs the protocol once per perception model, back to back in this
-process, and prints each one's wall time over the first's.
+process, and prints each one's wall time over the first's; with ``--interleave`` the models'
+episodes run interleaved in one pool instead, and their summed episode times are compared
+(no breakdown): the fair ratio on a machine whose speed swings for minutes at a time.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import multiprocessing
 import tempfile
 import time
 from collections import defaultdict
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import corca_env
 from corca_env.evaluation import Experiment, PolicySpec, evaluate
+from corca_env.evaluation.rollout import EpisodeTask, run_episode
 from corca_env.policies.team import make_team, policy_seeds
 from corca_env.sensors import base as sensor_base
 from corca_env.sim import episode as episode_module
@@ -139,6 +144,54 @@ def breakdown(
     return {k: v / steps * 1e6 for k, v in totals.items() if not k.endswith("#")}
 
 
+def _warm_up(tasks: list[EpisodeTask]) -> None:
+    """Pool initializer: a 1 s episode of each task, so no timed episode loads the kernels."""
+    for task in tasks:
+        run_episode(replace(task, env={**task.env, "duration_s": 1.0}))
+
+
+def _episode_seconds(task: EpisodeTask) -> tuple[str, float]:
+    """One episode's label and its whole wall time in the worker: env made, run, summarised."""
+    start = time.perf_counter()
+    run_episode(task)
+    return task.label, time.perf_counter() - start
+
+
+def interleaved(
+    names: list[str], models: list[str], episodes: int, duration_s: float, workers: int
+) -> dict[str, float]:
+    """Seconds of episode work per perception model, the models' episodes run interleaved.
+
+    The protocol's episodes (seed ``k`` for episode ``k``, as the evaluation runner gives them)
+    for every model, ordered episode by episode so that each model's episodes are spread over
+    the whole run: a machine whose speed swings for minutes at a time (shared cores) then slows
+    every model alike, which back-to-back runs of minutes each do not. Each episode's time is
+    measured in its worker, from making the env to its summary, after every kind of episode
+    ran once for a second in that worker (loading the compiled kernels).
+    """
+    tasks = [
+        EpisodeTask(
+            scenario="roaming",
+            policy=name,
+            policy_params={},
+            label=f"{name}/{model}",
+            index=k,
+            seed=k,
+            env={"perception": {"model": model}, "duration_s": duration_s},
+        )
+        for k in range(episodes)
+        for name in names
+        for model in models
+    ]
+    work: dict[str, float] = defaultdict(float)
+    context = multiprocessing.get_context("spawn")
+    kinds = tasks[: len(names) * len(models)]  # one per policy and model
+    with context.Pool(max(workers, 1), initializer=_warm_up, initargs=(kinds,)) as pool:
+        for label, seconds in pool.imap_unordered(_episode_seconds, tasks):
+            work[label.split("/")[1]] += seconds
+    return dict(work)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument(
@@ -162,6 +215,13 @@ def main() -> None:
     parser.add_argument(
         "--perception", default="exact", help="perception models to run in turn, e.g. exact,sonar"
     )
+    parser.add_argument(
+        "--interleave",
+        action="store_true",
+        help="run the --perception models' episodes interleaved and compare their summed episode"
+        " times (robust to a machine whose speed swings for minutes), instead of one protocol"
+        " after the other",
+    )
     args = parser.parse_args()
     duration = 3600.0 * args.fraction
     names = [p for p in args.policies.split(",") if p]
@@ -170,6 +230,19 @@ def main() -> None:
         parser.error(f"--profile-repeats={args.profile_repeats}: expected an integer >= 1")
     if not models:
         parser.error("--perception: give at least one model, e.g. exact or exact,sonar")
+    if args.interleave:
+        start = time.perf_counter()
+        work = interleaved(names, models, args.episodes, duration, args.workers)
+        print(
+            f"protocol, interleaved: {len(names)} policies x {args.episodes} episodes x"
+            f" {duration:.0f} s per perception model, {args.workers} workers,"
+            f" {time.perf_counter() - start:.1f} s wall in all"
+        )
+        for model in models:
+            print(f"  {model}: {work[model]:9.1f} s of episode work")
+        for model in models[1:]:
+            print(f"episode work {model} / {models[0]}: {work[model] / work[models[0]]:.3f}")
+        return
     walls: dict[str, float] = {}
     for model in models:
         experiment = Experiment(
