@@ -129,6 +129,7 @@ def score_step(
     used_e = np.zeros(width, dtype=np.bool_)
     used_r = np.zeros(n, dtype=np.bool_)
     matched = np.zeros(n, dtype=np.bool_)
+    match_sq, recall_sq = match_m * match_m, recall_range_m * recall_range_m
     m = start
     for i in range(n):
         if not active[i]:
@@ -146,9 +147,10 @@ def score_step(
                 if not active[j] or j == i:
                     continue
                 gx, gy = ex - positions[j, 0], ey - positions[j, 1]
-                gap = math.sqrt(gx * gx + gy * gy)
-                if gap > match_m:
+                gap_sq = gx * gx + gy * gy
+                if gap_sq > match_sq:
                     continue
+                gap = math.sqrt(gap_sq)
                 slot = candidates  # insertion after equal gaps keeps (estimate, robot) order
                 while slot > 0 and cand_gap[slot - 1] > gap:
                     cand_gap[slot] = cand_gap[slot - 1]
@@ -173,7 +175,7 @@ def score_step(
             if not active[j] or j == i:
                 continue
             gx, gy = positions[j, 0] - positions[i, 0], positions[j, 1] - positions[i, 1]
-            if math.sqrt(gx * gx + gy * gy) > recall_range_m:
+            if gx * gx + gy * gy > recall_sq:
                 continue
             counters[NEAR_ALL] += 1
             counters[FOUND_ALL] += matched[j]
@@ -282,19 +284,24 @@ class EstimationQuality:
         pos, vel = self.matched_errors
         c = self.counters
 
-        def pct(values: np.ndarray, q: float) -> float:
-            return float(np.percentile(values, q)) if len(values) else float("nan")
+        def median_p90(values: np.ndarray) -> tuple[float, float]:
+            if not len(values):
+                return float("nan"), float("nan")
+            median, p90 = np.percentile(values, (50, 90))  # one partition for both
+            return float(median), float(p90)
 
         def ratio(num: int, den: int) -> float:
             return int(num) / int(den) if den else float("nan")
 
+        pos_median, pos_p90 = median_p90(pos)
+        vel_median, vel_p90 = median_p90(vel)
         out = {
             "recall_2p5m": ratio(c[FOUND], c[NEAR]),
             "recall_2p5m_all": ratio(c[FOUND_ALL], c[NEAR_ALL]),
-            "position_error_median_m": pct(pos, 50),
-            "position_error_p90_m": pct(pos, 90),
-            "velocity_error_median_mps": pct(vel, 50),
-            "velocity_error_p90_mps": pct(vel, 90),
+            "position_error_median_m": pos_median,
+            "position_error_p90_m": pos_p90,
+            "velocity_error_median_mps": vel_median,
+            "velocity_error_p90_mps": vel_p90,
             "ghosts_per_robot_step": int(c[GHOSTS]) / max(int(c[ROBOT_STEPS]), 1),
         }
         if self._seen_s.size:  # update() was given the first returns
