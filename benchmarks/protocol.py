@@ -151,10 +151,10 @@ def _warm_up(tasks: list[EpisodeTask]) -> None:
 
 
 def _episode_seconds(task: EpisodeTask) -> tuple[str, float]:
-    """One episode's label and its whole wall time in the worker: env made, run, summarised."""
+    """One episode's perception model and its wall time in the worker (made, run, summarised)."""
     start = time.perf_counter()
     run_episode(task)
-    return task.label, time.perf_counter() - start
+    return task.env["perception"]["model"], time.perf_counter() - start
 
 
 def interleaved(
@@ -174,7 +174,7 @@ def interleaved(
             scenario="roaming",
             policy=name,
             policy_params={},
-            label=f"{name}/{model}",
+            label=name,
             index=k,
             seed=k,
             env={"perception": {"model": model}, "duration_s": duration_s},
@@ -187,8 +187,8 @@ def interleaved(
     context = multiprocessing.get_context("spawn")
     kinds = tasks[: len(names) * len(models)]  # one per policy and model
     with context.Pool(max(workers, 1), initializer=_warm_up, initargs=(kinds,)) as pool:
-        for label, seconds in pool.imap_unordered(_episode_seconds, tasks):
-            work[label.split("/")[1]] += seconds
+        for model, seconds in pool.imap_unordered(_episode_seconds, tasks):
+            work[model] += seconds
     return dict(work)
 
 

@@ -157,7 +157,6 @@ class SonarTracker:
         self._since = self._ints[:, :, kernels.I_SINCE]
         self._memory = np.zeros((num_robots, kernels.M_RANGES + NUM_TRANSDUCERS))
         self._state = (self._x, self._p, self._ints, self._memory)
-        self._table_shape = (num_robots, slots, 5)
 
     def reset(self) -> None:
         """Forget every track (a new episode)."""
@@ -193,7 +192,7 @@ class SonarTracker:
                 f"{ranges.shape} and {pose_rows.shape}"
             )
         del velocities
-        table = np.empty(self._table_shape)
+        table = np.empty((*self._x.shape[:2], 5))
         counts = np.empty(n, dtype=np.int64)
         width = kernels.tracker_step(
             ranges, pose_rows, np.ascontiguousarray(active, dtype=np.bool_), self._geometry,

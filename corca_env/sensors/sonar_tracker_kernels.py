@@ -512,7 +512,7 @@ def tracker_step(
     ox, oy, dx, dy = np.empty(rays), np.empty(rays), np.empty(rays), np.empty(rays)
     echo = np.zeros(beams, dtype=np.bool_)
     ex, ey = np.empty(beams), np.empty(beams)
-    lat, offset = np.empty(beams), np.empty(beams)
+    lat, offset = np.zeros(beams), np.zeros(beams)  # stay zero for the single ray
     ux, uy = np.empty(beams), np.empty(beams)
     cz = np.empty((beams, 2))
     cr = np.empty((beams, 3))
@@ -527,8 +527,6 @@ def tracker_step(
     order = np.empty(slots, dtype=np.int64)
     dist = np.empty(slots)
     cones = prm[P_CONE_HALF] > 0.0
-    offset[:] = 0.0
-    lat[:] = 0.0
     width = 1
     for i in range(n):
         counts[i] = 0
