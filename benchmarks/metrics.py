@@ -14,6 +14,7 @@ import argparse
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 
@@ -114,13 +115,13 @@ def main() -> None:
     def median(measure: Callable[[int], float]) -> float:
         return statistics.median(measure(run) for run in range(args.runs))
 
-    env_us = median(lambda run: env_step_us(args.steps // 4, run))
+    env_us = median(partial(env_step_us, args.steps // 4))
     print(f"reference: roaming env step, 8 robots: {env_us:8.1f} µs")
     for n in (8, 256):
-        floor = median(lambda run, n=n: hypot_us(n, args.steps, run))
+        floor = median(partial(hypot_us, n, args.steps))
         print(f"N={n}: bare np.hypot reference {floor:.2f} µs")
         for cluster in (False, True):
-            us = median(lambda run, n=n, c=cluster: metrics_us(n, c, args.steps, run))
+            us = median(partial(metrics_us, n, cluster, args.steps))
             label = "halted cluster" if cluster else "quiet"
             print(
                 f"  EpisodeMetrics.update, {label:14s}: {us:7.2f} µs"

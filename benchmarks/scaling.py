@@ -77,8 +77,10 @@ def main() -> None:
         mine = ours(n, steps) / n
         theirs = rvo2(n, steps) / n
         base = base or mine
-        row = (f"{n}", f"{1 / mine:,.0f}", f"{mine * 1e6:.1f}", f"{mine / base:.2f}")
-        row += (f"{theirs * 1e6:.1f}", f"{mine / theirs:.2f}")
+        row = (
+            f"{n}", f"{1 / mine:,.0f}", f"{mine * 1e6:.1f}", f"{mine / base:.2f}",
+            f"{theirs * 1e6:.1f}", f"{mine / theirs:.2f}",
+        )  # fmt: skip
         print(" ".join(f"{c:>15}" for c in row))
     print("ours: full env step (physics, sonar, perception, metrics) + ORCA for every robot;")
     print("pyrvo: ORCA only, no physics or sensing, Python glue per agent as any user has it.")

@@ -108,7 +108,9 @@ def main() -> None:
     tracker = json_object(parser, "--tracker", args.tracker, "tracker fields")
     for scenario in args.scenarios.split(","):
         classes: Counter[str] = Counter()
-        depth, across, ghost_gap = [], [], []
+        depth: list[float] = []
+        across: list[float] = []
+        ghost_gap: list[float] = []
         for policy in args.policies.split(","):
             for seed in range(args.seeds):
                 _episode(scenario, args.variant, tracker, policy, seed, args.duration, classes,
@@ -174,7 +176,8 @@ def _episode(
                 visible = bool(heard[i, j])  # a transducer's nearest return is on it
                 if visible:
                     last_seen[i, j] = step
-                if dist > 2.5 or segment_blocked(*truth[i, :2], *truth[j, :2], walls):
+                (ax, ay), (bx, by) = truth[i, :2], truth[j, :2]
+                if dist > 2.5 or segment_blocked(ax, ay, bx, by, walls):
                     continue
                 kind = "visible" if visible else ("occluded" if alone[i, :, j].any() else "gap")
                 found = jj in pairs
