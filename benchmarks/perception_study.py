@@ -18,10 +18,11 @@ robot-step (means of the per-episode values).
 
 Usage: ``python benchmarks/perception_study.py [--seeds 50] [--workers 2]
 [--scenarios antipodal,crossing] [--variants exact,sonar_ray] [--policies orca,corca]
-[--duration S] [--tracker JSON] [--out DIR]``. ``--tracker '{"near_m": 0}'`` overrides
-``perception.tracker`` fields of the sonar variants (ablations). ``--out`` keeps the runs
-(and resumes them: reuse a folder only with the same code); by default they go to a temporary
-folder.
+[--duration S] [--tracker JSON] [--corca-params JSON] [--out DIR]``. ``--tracker '{"near_m":
+0}'`` overrides ``perception.tracker`` fields of the sonar variants (ablations);
+``--corca-params '{"rules": {"echo_brake_guard": true}}'`` sets C-ORCA's parameters.
+``--out`` keeps the runs (and resumes them: reuse a folder only with the same code); by default
+they go to a temporary folder.
 """
 
 from __future__ import annotations
@@ -80,6 +81,7 @@ def experiment(
     seeds: int,
     duration: float | None,
     tracker: dict[str, Any] | None = None,
+    corca_params: dict[str, Any] | None = None,
 ) -> Experiment:
     """Both policies on one scenario and perception variant, seeds ``0 .. seeds-1``."""
     env = {"robot": {"drive": "diff"}, **VARIANTS[variant]}
@@ -88,7 +90,10 @@ def experiment(
     return Experiment(
         name=f"perception_{variant}",
         scenario=scenario,
-        policies=tuple(PolicySpec(p, label=POLICIES[p]) for p in policies),
+        policies=tuple(
+            PolicySpec(p, dict(corca_params or {}) if p == "corca" else {}, POLICIES[p])
+            for p in policies
+        ),
         episodes=seeds,
         duration_s=duration,
         seed=0,
@@ -128,15 +133,20 @@ def main() -> None:
     parser.add_argument("--policies", default=",".join(POLICIES))
     parser.add_argument("--duration", type=float, default=None, help="override episode length")
     parser.add_argument("--tracker", default="{}", help="JSON overrides of perception.tracker")
+    parser.add_argument(
+        "--corca-params", default="{}", help="JSON C-ORCA parameters (as a policy's params)"
+    )
     parser.add_argument("--out", default=None, help="keep the runs here (default: a temp dir)")
     args = parser.parse_args()
     out = Path(args.out or tempfile.mkdtemp(prefix="perception_study_"))
     policies = args.policies.split(",")
     tracker = json_object(parser, "--tracker", args.tracker, "tracker fields")
+    corca_params = json_object(parser, "--corca-params", args.corca_params, "C-ORCA parameters")
     started = time.perf_counter()
     print(
         f"seeds 0..{args.seeds - 1}, diff drive, duration "
-        f"{args.duration or 'per scenario'}, tracker overrides {tracker}, runs in {out}",
+        f"{args.duration or 'per scenario'}, tracker overrides {tracker}, "
+        f"C-ORCA parameters {corca_params}, runs in {out}",
         flush=True,
     )
     for scenario in args.scenarios.split(","):
@@ -144,7 +154,9 @@ def main() -> None:
         for variant in args.variants.split(","):
             folder = out / scenario / variant
             evaluate(
-                experiment(scenario, variant, policies, args.seeds, args.duration, tracker),
+                experiment(
+                    scenario, variant, policies, args.seeds, args.duration, tracker, corca_params
+                ),
                 folder,
                 workers=args.workers,
                 video=False,

@@ -57,6 +57,10 @@ class RobotObservation:
         goal_world: Current goal, metres.
         at_goal: Whether the robot is within the goal tolerance.
         sonar_ranges_m: Range of each transducer, in ring order (shape ``(16,)``).
+        sonar_mounts_body: Where each transducer sits on the own body and where it points,
+            ``(16, 3)`` rows ``(x_m, y_m, heading_rad)`` in the body frame, ring order: a
+            range and its row give the echo's point (fixed facts of the robot, like its
+            footprint).
         neighbors: Perceived robots, shape ``(k, 5)`` with :data:`NEIGHBOR_FIELDS` columns, nearest
             first; relative position and velocity are in the world frame.
         walls: Known wall segments near the robot, shape ``(m, 2, 2)`` (endpoints, world frame).
@@ -81,6 +85,7 @@ class RobotObservation:
     goal_world: np.ndarray
     at_goal: bool
     sonar_ranges_m: np.ndarray
+    sonar_mounts_body: np.ndarray
     neighbors: np.ndarray
     walls: np.ndarray
     radius_m: float
@@ -111,6 +116,8 @@ class ObservationBatch:
         goals_world: ``(n, 2)``.
         at_goal: ``(n,)`` bool.
         sonar_ranges_m: ``(n, 16)``.
+        sonar_mounts_body: ``(16, 3)`` the transducers' body-frame poses, as
+            :attr:`RobotObservation.sonar_mounts_body` (the robots share one ring).
         neighbors: ``(n, K, 5)`` perceived neighbours (:data:`NEIGHBOR_FIELDS`), nearest first,
             zero-padded past ``neighbor_counts``.
         neighbor_counts: ``(n,)``.
@@ -136,6 +143,7 @@ class ObservationBatch:
     goals_world: np.ndarray
     at_goal: np.ndarray
     sonar_ranges_m: np.ndarray
+    sonar_mounts_body: np.ndarray
     neighbors: np.ndarray
     neighbor_counts: np.ndarray
     walls: np.ndarray
@@ -171,6 +179,7 @@ class ObservationBatch:
             goals_world=np.asarray(o.goal_world, dtype=np.float64).reshape(1, 2),
             at_goal=np.array([o.at_goal]),
             sonar_ranges_m=np.asarray(o.sonar_ranges_m).reshape(1, -1),
+            sonar_mounts_body=np.asarray(o.sonar_mounts_body, dtype=np.float64).reshape(-1, 3),
             neighbors=neighbors,
             neighbor_counts=np.array([neighbors.shape[1]], dtype=np.int64),
             walls=walls,
@@ -197,6 +206,7 @@ class ObservationBatch:
             goal_world=self.goals_world[i],
             at_goal=bool(self.at_goal[i]),
             sonar_ranges_m=self.sonar_ranges_m[i],
+            sonar_mounts_body=self.sonar_mounts_body,
             neighbors=self.neighbors[i, : self.neighbor_counts[i]],
             walls=self.walls[self.walls_near[i]],
             radius_m=float(self.radii_m[i]),

@@ -28,6 +28,8 @@ rules:                        # each rule can be switched off alone
                               # move along the own axis instead
   brake_guard: true           # diff: along the heading no faster than can stop short of a neighbour's disc
   passage_priority: true      # who comes out of a doorway goes first; who waits clears the mouth
+  echo_brake_guard: true      # diff: the brake guard also stops short of own sonar echoes that
+                              # no known wall or perceived neighbour explains
 
 thresholds:
   yield_share: 0.8            # share in a conflict one gives way in (0.5 otherwise; never below)
@@ -62,3 +64,7 @@ thresholds:
                               # omni: 2/7 of the safety margin and the robot clearance
   squeeze_time_s: 3.0         # a squeeze lasts this long once begun
   robot_clearance_m: 0.05     # other robots seen this much larger (walls: ORCA's margin only)
+  echo_margin_m: 0.2          # echo brake guard: stop this short of an echo nothing known explains
+  echo_range_m: 2.0           # ... of echoes this near (stopping from 0.7 m/s takes 0.5 m)
+  echo_wall_tol_m: 0.1        # an echo this close to a known wall is the wall's ...
+  echo_disc_tol_m: 0.1        # ... this close to a perceived neighbour's disc, the neighbour's

@@ -37,6 +37,10 @@ HEADINGS_DEG = np.array(
 
 NUM_TRANSDUCERS = len(HEADINGS_DEG)
 
+MOUNT_POSES_BODY = np.column_stack((MOUNTS_BODY_M, np.radians(HEADINGS_DEG)))
+"""``(16, 3)`` rows ``(x_m, y_m, heading_rad)``: the ring as each robot's observation states it."""
+MOUNT_POSES_BODY.flags.writeable = False
+
 
 def ray_pattern(config: SonarConfig) -> tuple[np.ndarray, np.ndarray]:
     """Body-frame origins ``(16 * k, 2)`` and directions ``(16 * k,)`` of the rays the ring casts.

@@ -32,6 +32,7 @@ from corca_env.scenarios.schedule import GoalSchedule
 from corca_env.sensors.base import SensorScene
 from corca_env.sensors.estimation_quality import EstimationQuality
 from corca_env.sensors.neighbors import PerceivedNeighbors
+from corca_env.sensors.sonar import MOUNT_POSES_BODY
 from corca_env.sensors.suite import sensor_suite
 from corca_env.sim.encoding import encode_frames
 from corca_env.sim.frame import Frame
@@ -362,6 +363,7 @@ class Episode:
             goals_world=schedule.goals[index].copy(),
             at_goal=(schedule.parked | (self._distances <= self.config.goal_tolerance_m))[index],
             sonar_ranges_m=self.sonar_m[index].copy(),
+            sonar_mounts_body=MOUNT_POSES_BODY,
             neighbors=self.neighbors.table[index].copy(),
             neighbor_counts=self.neighbors.counts[index].copy(),
             walls=walls,

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from corca_env.data_types import RobotObservation
+from corca_env.sensors.sonar import MOUNT_POSES_BODY
 
 
 def observation(**overrides: Any) -> RobotObservation:
@@ -19,6 +20,7 @@ def observation(**overrides: Any) -> RobotObservation:
         "goal_world": np.array([5.0, 0.0]),
         "at_goal": False,
         "sonar_ranges_m": np.full(16, 5.0),
+        "sonar_mounts_body": MOUNT_POSES_BODY,
         "neighbors": np.zeros((0, 5)),
         "walls": np.zeros((0, 2, 2)),
         "radius_m": 0.402,

@@ -4,14 +4,18 @@ import math
 
 import numpy as np
 
+from corca_env.policies.corca.params import RuleThresholds
+from corca_env.policies.corca.rules.base import constants
 from corca_env.policies.corca.rules.close_quarters import (
     Motion,
     box_distance,
+    echo_obstacles,
     free_travel,
     guard_brakes,
     guard_turns,
     stopping_turn,
 )
+from corca_env.sensors.sonar import MOUNT_POSES_BODY
 
 FOOTPRINT = np.array([[-0.358, 0.268, -0.2525, 0.2525]])  # the P3-AT about its rotation centre
 RATE, ACCEL, DT = math.radians(100.0), math.radians(90.0), 0.1
@@ -135,3 +139,61 @@ def test_the_brake_guard_stops_short_of_an_oncoming_robot_that_brakes_too() -> N
     free = 1.6 - FOOTPRINT[0, 1] - 0.438 - stop
     assert oncoming < 0.7 and math.isclose(oncoming * DT + oncoming**2 / (2 * 0.5), free)
     assert braked(0.7, (1.6, 0.0), velocity=(-0.7, 0.0)) < oncoming
+
+
+def echo_table(ranges: np.ndarray, walls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`echo_obstacles` of one robot at (1, 2) heading +y with one perceived neighbour."""
+    neighbours = np.zeros((1, 3, 5))
+    neighbours[0, 0] = (0.0, 2.0, 0.0, 0.0, 0.438)  # 2 m ahead
+    return echo_obstacles(
+        neighbours, np.array([1]), ranges[None, :], MOUNT_POSES_BODY, np.array([[1.0, 2.0]]),
+        np.array([math.pi / 2]), walls, constants(RuleThresholds()),
+    )  # fmt: skip
+
+
+def echo_point(transducer: int, range_m: float) -> tuple[float, float]:
+    """Where that transducer's echo lies relative to the robot of :func:`echo_table`."""
+    x, y, heading = MOUNT_POSES_BODY[transducer]
+    body = (x + range_m * math.cos(heading), y + range_m * math.sin(heading))
+    return -body[1], body[0]  # heading +y turns body x into world y
+
+
+def test_unexplained_echoes_follow_the_perceived_neighbours_as_standing_discs() -> None:
+    ranges = np.full(16, 5.0)
+    ranges[3] = 1.0  # the 10 degree transducer, left of the nose: nothing perceived there
+    table, counts = echo_table(ranges, np.zeros((0, 4)))
+    assert counts.tolist() == [2] and table.shape == (1, 19, 5)  # the 5 m readings: too far
+    assert table[0, 0].tolist() == [0.0, 2.0, 0.0, 0.0, 0.438]  # the neighbour first
+    ex, ey = echo_point(3, 1.0)
+    assert np.allclose(table[0, 1], (ex, ey, 0.0, 0.0, RuleThresholds().echo_margin_m))
+
+
+def test_echoes_off_a_known_wall_or_a_perceived_neighbour_add_nothing() -> None:
+    ranges = np.full(16, 5.0)
+    ranges[3] = 1.0
+    ex, ey = echo_point(3, 1.0)
+    wall = np.array([[ex, ey + 2.05, ex + 2.0, ey + 2.05]])  # 5 cm from the echo, in the world
+    assert echo_table(ranges, wall)[1].tolist() == [1]  # only the neighbour
+    ranges[3] = 1.6  # now the echo lies in the perceived neighbour's disc, 0.35 m from it
+    assert echo_table(ranges, np.zeros((0, 4)))[1].tolist() == [1]
+
+
+def test_the_echo_brake_guard_stops_short_of_what_the_sonar_sees_but_perception_misses() -> None:
+    ranges = np.full((1, 16), 5.0)
+    ranges[0, 3:5] = 0.6  # both nose transducers echo 0.6 m ahead; no neighbour is perceived
+    table, counts = echo_obstacles(
+        np.zeros((1, 1, 5)), np.array([0]), ranges, MOUNT_POSES_BODY, np.zeros((1, 2)),
+        np.zeros(1), np.zeros((0, 4)), constants(RuleThresholds()),
+    )  # fmt: skip
+    motion = Motion(
+        np.zeros(1), np.zeros(1), np.array([0.5]), np.array([ACCEL]), np.array([0.7]),
+        np.array([RATE]), FOOTPRINT,
+    )  # fmt: skip
+    action = np.array([[1.0, 0.0]])
+    blind = guard_brakes(action, motion, np.zeros((1, 1, 5)), np.array([0]), DT)
+    assert blind.tolist() == [[1.0, 0.0]]  # the perceived neighbours alone: full speed
+    capped = guard_brakes(action, motion, table, counts, DT)[0, 0] * 0.7
+    nose = MOUNT_POSES_BODY[3, 0] + 0.6 * math.cos(MOUNT_POSES_BODY[3, 2])
+    free = nose - FOOTPRINT[0, 1] - RuleThresholds().echo_margin_m  # the echo's disc, head-on
+    assert 0.0 < capped < 0.7
+    assert math.isclose(capped * DT + capped**2 / (2 * 0.5), free)

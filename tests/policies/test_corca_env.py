@@ -1,12 +1,19 @@
-"""C-ORCA in the env: the circular four-way case and the doorway clear; switches turn rules off."""
+"""C-ORCA in the env: the circular four-way case and the doorway clear; switches turn rules off;
+the echo brake guard leaves exact perception alone."""
 
 import dataclasses
 from typing import Any
 
+import numpy as np
 import pytest
 
+import corca_env
 from corca_env.evaluation.rollout import EpisodeTask, run_episode
 from corca_env.policies.corca import RuleSwitches
+from corca_env.policies.corca.params import RuleThresholds
+from corca_env.policies.corca.rules.base import constants
+from corca_env.policies.corca.rules.close_quarters import echo_obstacles
+from corca_env.policies.team import make_team, policy_seeds
 
 FOUR_WAY = {"num_robots": 4, "duration_s": 60.0}
 DOORWAY = {"num_robots": 2, "duration_s": 60.0}
@@ -56,3 +63,26 @@ def test_doorway_is_serialized_without_deadlock(drive: str) -> None:
 @pytest.mark.parametrize("drive", ["diff", "omni"])
 def test_doorway_clears_completely(drive: str) -> None:
     assert episode("doorway", DOORWAY, robot={"drive": drive})["success_rate"] == 1.0
+
+
+@pytest.mark.parametrize("scenario", ["crossing", "doorway", "random_arena"])
+def test_on_exact_perception_every_echo_is_explained(scenario: str) -> None:
+    # every echo within reach lies on a known wall or in a perceived neighbour's disc, so the
+    # echo brake guard stops short of the perceived neighbours only: C-ORCA acts as without it
+    sim = corca_env.parallel_env(scenario)
+    sim.reset(seed=0)
+    team = make_team("corca")
+    team.reset(dict(zip(sim.agents, policy_seeds(0, len(sim.agents)), strict=True)))
+    walls = sim.observation_batch().walls.reshape(-1, 4)
+    rules = constants(RuleThresholds())
+    for _ in range(300):
+        if not sim.agents:
+            break
+        b = sim.observation_batch()
+        table, counts = echo_obstacles(
+            b.neighbors, b.neighbor_counts, b.sonar_ranges_m, b.sonar_mounts_body,
+            b.positions_world, b.headings_rad, walls, rules,
+        )  # fmt: skip
+        assert np.array_equal(counts, b.neighbor_counts), b.time_s
+        assert np.array_equal(table[:, : b.neighbors.shape[1]], b.neighbors)
+        sim.step_array(team.act_batch(b))

@@ -40,7 +40,11 @@ from corca_env.policies.corca.rules.base import (
     relations,
     unit,
 )
-from corca_env.policies.corca.rules.close_quarters import Motion, guard_close_quarters
+from corca_env.policies.corca.rules.close_quarters import (
+    Motion,
+    echo_obstacles,
+    guard_close_quarters,
+)
 from corca_env.policies.drive import HEADING_STEPS, TURN_IN_PLACE_RAD, track_rows
 from corca_env.policies.goal_seek import seek_or_route_row
 
@@ -285,6 +289,8 @@ class TeamRows(NamedTuple):
         neighbors: ``(n, K, 5)`` perceived neighbours, relative positions, padded.
         counts: ``(n,)`` int64, valid neighbour rows.
         walls_near: ``(n, W)`` bool, the known walls each robot routes round.
+        sonar_ranges: ``(n, B)`` own sonar ranges (the echo brake guard's).
+        sonar_mounts: ``(B, 3)`` the transducers' body-frame poses.
     """
 
     positions: np.ndarray
@@ -306,6 +312,8 @@ class TeamRows(NamedTuple):
     neighbors: np.ndarray
     counts: np.ndarray
     walls_near: np.ndarray
+    sonar_ranges: np.ndarray
+    sonar_mounts: np.ndarray
 
 
 class StepSettings(NamedTuple):
@@ -378,7 +386,15 @@ def step_rows(
             r.headings, r.turn_rates, r.max_accels, r.max_turn_accels, r.max_speeds,
             r.max_turn_rates, r.footprints,
         )  # fmt: skip
-        actions = guard_close_quarters(actions, new, motion, r.neighbors, r.counts, s.dt, on)
+        brake_rows = (r.neighbors, r.counts)
+        if on.echo_brake_guard and on.brake_guard:
+            brake_rows = echo_obstacles(
+                r.neighbors, r.counts, r.sonar_ranges, r.sonar_mounts, r.positions, r.headings,
+                world.segments, c,
+            )  # fmt: skip
+        actions = guard_close_quarters(
+            actions, new, motion, r.neighbors, r.counts, s.dt, on, brake_rows
+        )
     return new, actions
 
 

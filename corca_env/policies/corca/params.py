@@ -40,6 +40,10 @@ class RuleSwitches:
         passage_priority: A robot coming out of a narrow passage (a doorway) goes first; one
             that is not near it takes the whole avoidance for it and waits while its way leads
             at it (:mod:`.rules.passage`).
+        echo_brake_guard: On ``diff``, the brake guard also stops short of the points the own
+            sonar echoes from where neither a known wall nor a perceived neighbour's disc
+            explains them: a range is measured, an estimated neighbour may be 0.2 m off
+            (:mod:`.rules.close_quarters`). On exact perception (single ray) it changes nothing.
     """
 
     right_priority: bool = True
@@ -51,6 +55,7 @@ class RuleSwitches:
     turn_guard: bool = True
     brake_guard: bool = True
     passage_priority: bool = True
+    echo_brake_guard: bool = True
 
 
 @dataclass(frozen=True)
@@ -104,6 +109,18 @@ class RuleThresholds:
         robot_clearance_m: Extra clearance kept from other robots (added to their perceived
             radius in every rule and in ORCA); walls keep ORCA's own margin, so that narrow
             doorways stay passable.
+        echo_margin_m: The echo brake guard stops this far short of an echo that neither a
+            known wall nor a perceived neighbour explains (most likely another robot's
+            surface, which that robot's own turn can move out by up to the footprint's
+            half-diagonal less its half-width, 0.15 m).
+        echo_range_m: The echo brake guard reads only echoes this near (2 m: four times the
+            0.5 m a robot needs to stop from 0.7 m/s).
+        echo_wall_tol_m: An echo point this close to a known wall is that wall's.
+        echo_disc_tol_m: An echo point this close to a perceived neighbour's disc is that
+            neighbour's: on exact perception every echo off a robot lies within its disc, and
+            0.1 m is five standard deviations of the perception noise of the studies (0.02 m),
+            so noisy exact perception is explained too; a sonar estimate misplaced by more is
+            what the guard is for.
     """
 
     yield_share: float = 0.8
@@ -134,6 +151,10 @@ class RuleThresholds:
     squeeze_speed_mps: float = 0.2
     squeeze_time_s: float = 3.0
     robot_clearance_m: float = 0.05
+    echo_margin_m: float = 0.2
+    echo_range_m: float = 2.0
+    echo_wall_tol_m: float = 0.1
+    echo_disc_tol_m: float = 0.1
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -101,6 +101,7 @@ class CorcaController:
             batch.max_speeds_mps, batch.max_turn_rates_radps, batch.max_accels_mps2,
             batch.max_turn_accels_radps2, batch.footprints_body_m, radii, squeeze_radii,
             squeeze_cuts, batch.neighbors, batch.neighbor_counts, batch.walls_near,
+            batch.sonar_ranges_m, batch.sonar_mounts_body,
         )  # fmt: skip
         world = World(segments, obstacles.vertices, obstacles.links, self._passages(segments))
         out = np.empty((2, n, 2))

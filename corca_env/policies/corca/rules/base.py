@@ -81,6 +81,10 @@ class RuleConstants(NamedTuple):
     squeeze_speed_mps: float
     squeeze_time_s: float
     robot_clearance_m: float
+    echo_margin_m: float
+    echo_range_m: float
+    echo_wall_tol_m: float
+    echo_disc_tol_m: float
 
 
 class RuleState(NamedTuple):
@@ -211,6 +215,7 @@ class RuleFlags(NamedTuple):
     turn_guard: bool
     brake_guard: bool
     passage_priority: bool
+    echo_brake_guard: bool
 
 
 def constants(th: RuleThresholds) -> RuleConstants:
@@ -244,6 +249,10 @@ def constants(th: RuleThresholds) -> RuleConstants:
         squeeze_speed_mps=th.squeeze_speed_mps,
         squeeze_time_s=th.squeeze_time_s,
         robot_clearance_m=th.robot_clearance_m,
+        echo_margin_m=th.echo_margin_m,
+        echo_range_m=th.echo_range_m,
+        echo_wall_tol_m=th.echo_wall_tol_m,
+        echo_disc_tol_m=th.echo_disc_tol_m,
     )
 
 
@@ -259,6 +268,7 @@ def flags(switches: RuleSwitches) -> RuleFlags:
         turn_guard=switches.turn_guard,
         brake_guard=switches.brake_guard,
         passage_priority=switches.passage_priority,
+        echo_brake_guard=switches.echo_brake_guard,
     )
 
 

@@ -16,6 +16,11 @@ that turns while it drives moves along its heading, and from 0.5 m/s it needs 0.
 Two robots that meet head-on need both their stops (0.5 m between them from 0.5 m/s each),
 and on sonar they may first see each other only 1.5 m apart. The own footprint and
 acceleration bounds come with the robot's own observation.
+
+The echo brake guard (:func:`echo_obstacles`) adds the points the own sonar echoes from, where
+neither a known wall nor a perceived neighbour's disc explains them, to what the brake guard
+stops short of: on estimated perception a neighbour's disc may sit 0.2 m from where the robot
+is, while a single ray's range is where its surface is.
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from corca_env.policies.corca.rules.base import RuleFlags
+from corca_env.policies.corca.rules.base import RuleConstants, RuleFlags
 
 SWEEP_SAMPLES = 4
 """Headings checked along a turn (its end and evenly before it)."""
@@ -228,6 +233,87 @@ def guard_brakes(
 
 
 @njit(cache=True)
+def nearest_wall_m(x: float, y: float, walls: np.ndarray) -> float:
+    """Distance from the point ``(x, y)`` to the nearest of the segments ``walls`` ``(W, 4)``."""
+    best = math.inf
+    for w in range(walls.shape[0]):
+        ax, ay = walls[w, 0], walls[w, 1]
+        ex, ey = walls[w, 2] - ax, walls[w, 3] - ay
+        t = min(max(((x - ax) * ex + (y - ay) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
+        best = min(best, math.hypot(x - ax - t * ex, y - ay - t * ey))
+    return best
+
+
+@njit(cache=True)
+def explained(x: float, y: float, neighbors: np.ndarray, count: int, tol: float) -> bool:
+    """Whether the relative point ``(x, y)`` is in a perceived neighbour's disc, within ``tol``."""
+    for j in range(count):
+        dx, dy = x - neighbors[j, 0], y - neighbors[j, 1]
+        if dx * dx + dy * dy <= (neighbors[j, 4] + tol) ** 2:
+            return True
+    return False
+
+
+@njit(cache=True)
+def echo_obstacles(
+    neighbors: np.ndarray,
+    counts: np.ndarray,
+    ranges: np.ndarray,
+    mounts: np.ndarray,
+    positions: np.ndarray,
+    headings: np.ndarray,
+    walls: np.ndarray,
+    c: RuleConstants,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each robot's perceived neighbours, then a standing disc per echo that nothing explains.
+
+    An echo's point is its transducer's mount plus the range along the transducer's heading
+    (the axis, for a cone: its echo may come from anywhere in the cone); readings beyond
+    ``echo_range_m`` are left out (far past any stopping distance). An echo off a known
+    wall (within ``echo_wall_tol_m``; ORCA keeps clear of the walls) or inside a perceived
+    neighbour's disc (within ``echo_disc_tol_m``; the brake guard already stops short of the
+    disc) adds nothing; any other is something perception placed wrong or missed, and becomes
+    a disc of radius ``echo_margin_m``. On exact perception with the single ray every echo is
+    explained, so the guard changes nothing there.
+
+    Args:
+        neighbors: ``(n, K, 5)`` perceived neighbours, padded.
+        counts: ``(n,)`` valid neighbour rows.
+        ranges: ``(n, B)`` own sonar ranges.
+        mounts: ``(B, 3)`` transducer poses ``(x, y, heading)`` in the body frame.
+        positions: ``(n, 2)`` own positions (to place echoes against the known walls).
+        headings: ``(n,)`` own headings.
+        walls: ``(W, 4)`` the known walls.
+        c: Rule constants (margin and tolerances).
+
+    Returns:
+        ``(table (n, K + B, 5), counts (n,))`` in the layout of ``neighbors``.
+    """
+    n, k, beams = neighbors.shape[0], neighbors.shape[1], mounts.shape[0]
+    table = np.zeros((n, k + beams, 5))
+    total = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        m = counts[i]
+        table[i, :m] = neighbors[i, :m]
+        ch, sh = math.cos(headings[i]), math.sin(headings[i])
+        row = m
+        for b in range(beams):
+            if ranges[i, b] > c.echo_range_m:
+                continue
+            bx = mounts[b, 0] + ranges[i, b] * math.cos(mounts[b, 2])
+            by = mounts[b, 1] + ranges[i, b] * math.sin(mounts[b, 2])
+            rx, ry = ch * bx - sh * by, sh * bx + ch * by
+            if nearest_wall_m(positions[i, 0] + rx, positions[i, 1] + ry, walls) <= (
+                c.echo_wall_tol_m
+            ) or explained(rx, ry, neighbors[i], m, c.echo_disc_tol_m):
+                continue
+            table[i, row, 0], table[i, row, 1], table[i, row, 4] = rx, ry, c.echo_margin_m
+            row += 1
+        total[i] = row
+    return table, total
+
+
+@njit(cache=True)
 def guard_close_quarters(
     actions: np.ndarray,
     velocities: np.ndarray,
@@ -236,14 +322,17 @@ def guard_close_quarters(
     counts: np.ndarray,
     dt: float,
     on: RuleFlags,
+    brake_rows: tuple[np.ndarray, np.ndarray],
 ) -> np.ndarray:
     """``diff`` actions ``(n, 2)`` through the switched-on guards.
 
     The turn guard first (it may replace a turn by a move along the axis), then the brake guard
-    (which caps that move too). Arguments as in :func:`guard_turns`; ``on`` the rule switches.
+    (which caps that move too). Arguments as in :func:`guard_turns`; ``on`` the rule switches;
+    ``brake_rows`` the ``(neighbors, counts)`` the brake guard stops short of (with the echo
+    brake guard :func:`echo_obstacles`, else the perceived neighbours again).
     """
     if on.turn_guard:
         actions = guard_turns(actions, velocities, motion, neighbors, counts, dt)
     if on.brake_guard:
-        actions = guard_brakes(actions, motion, neighbors, counts, dt)
+        actions = guard_brakes(actions, motion, brake_rows[0], brake_rows[1], dt)
     return actions
