@@ -35,17 +35,22 @@ def _walls_within(poses: np.ndarray, walls: np.ndarray, range_m: float, out: np.
 
 
 @numba.njit(cache=True)
+def point_segment_m(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Distance from the point ``(px, py)`` to the segment ``a-b`` (its end if ``a == b``)."""
+    ex, ey = bx - ax, by - ay
+    wx, wy = px - ax, py - ay
+    t = min(max((wx * ex + wy * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
+    return math.hypot(wx - t * ex, wy - t * ey)
+
+
+@numba.njit(cache=True)
 def _point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
     """Compiled body of :func:`point_segment_distance`."""
     out = np.empty((points.shape[0], segments.shape[0]))
     for s in range(segments.shape[0]):
-        ax, ay = segments[s, 0, 0], segments[s, 0, 1]
-        ex, ey = segments[s, 1, 0] - ax, segments[s, 1, 1] - ay
-        length_sq = max(ex * ex + ey * ey, 1e-300)
+        ax, ay, bx, by = segments[s, 0, 0], segments[s, 0, 1], segments[s, 1, 0], segments[s, 1, 1]
         for p in range(points.shape[0]):
-            wx, wy = points[p, 0] - ax, points[p, 1] - ay
-            t = min(max((wx * ex + wy * ey) / length_sq, 0.0), 1.0)
-            out[p, s] = math.hypot(wx - t * ex, wy - t * ey)
+            out[p, s] = point_segment_m(points[p, 0], points[p, 1], ax, ay, bx, by)
     return out
 
 

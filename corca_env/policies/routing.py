@@ -19,20 +19,10 @@ import math
 import numpy as np
 from numba import njit
 
+from corca_env.geometry import point_segment_m
+
 LINE_OF_SIGHT_M = 1e-9
 """Least wall distance of a segment that counts as in view at all (it crosses no wall)."""
-
-
-@njit(cache=True)
-def _point_segment(px: float, py: float, ax: float, ay: float, bx: float, by: float) -> float:
-    ex, ey = bx - ax, by - ay
-    length_sq = ex * ex + ey * ey
-    t = (
-        0.0
-        if length_sq == 0.0
-        else min(max(((px - ax) * ex + (py - ay) * ey) / length_sq, 0.0), 1.0)
-    )
-    return math.hypot(px - ax - t * ex, py - ay - t * ey)
 
 
 @njit(cache=True)
@@ -65,10 +55,10 @@ def segment_wall_distance(
             return 0.0
         best = min(
             best,
-            _point_segment(p[0], p[1], ax, ay, bx, by),
-            _point_segment(q[0], q[1], ax, ay, bx, by),
-            _point_segment(ax, ay, p[0], p[1], q[0], q[1]),
-            _point_segment(bx, by, p[0], p[1], q[0], q[1]),
+            point_segment_m(p[0], p[1], ax, ay, bx, by),
+            point_segment_m(q[0], q[1], ax, ay, bx, by),
+            point_segment_m(ax, ay, p[0], p[1], q[0], q[1]),
+            point_segment_m(bx, by, p[0], p[1], q[0], q[1]),
         )
     return best
 
@@ -104,7 +94,9 @@ def route_nodes(walls: np.ndarray, near: np.ndarray, offset: float) -> np.ndarra
                 for v in range(walls.shape[0]):
                     if near[v]:
                         wall = walls[v]
-                        clear = min(clear, _point_segment(x, y, wall[0], wall[1], wall[2], wall[3]))
+                        clear = min(
+                            clear, point_segment_m(x, y, wall[0], wall[1], wall[2], wall[3])
+                        )
                 if clear >= offset * (1.0 - 1e-9):
                     nodes[k, 0], nodes[k, 1] = x, y
                     k += 1

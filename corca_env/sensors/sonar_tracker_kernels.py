@@ -13,7 +13,7 @@ import math
 import numba
 import numpy as np
 
-from corca_env.geometry import ray_segment_hit
+from corca_env.geometry import point_segment_m, ray_segment_hit
 
 # indices into the packed parameter vector (built by SonarTracker from TrackerConfig)
 P_DT = 0
@@ -280,16 +280,6 @@ def _popcount(bits: int, window: int) -> int:
 
 
 @numba.njit(cache=True)
-def _wall_distance(px: float, py: float, wall: np.ndarray) -> float:
-    """Distance from ``(px, py)`` to the segment ``wall`` ``(ax, ay, bx, by)``."""
-    ax, ay = wall[0], wall[1]
-    ex, ey = wall[2] - ax, wall[3] - ay
-    wx, wy = px - ax, py - ay
-    t = min(max((wx * ex + wy * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
-    return math.hypot(wx - t * ex, wy - t * ey)
-
-
-@numba.njit(cache=True)
 def _beam_geometry(
     ranges: np.ndarray,
     pose: np.ndarray,
@@ -542,7 +532,8 @@ def tracker_step(
             dx[r] = c * ray_c[r] - s * ray_s[r]
             dy[r] = s * ray_c[r] + c * ray_s[r]
         for w in range(walls.shape[0]):
-            wall_gap[w] = _wall_distance(poses[i, 0], poses[i, 1], walls[w])
+            ax, ay, bx, by = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
+            wall_gap[w] = point_segment_m(poses[i, 0], poses[i, 1], ax, ay, bx, by)
         for b in range(beams):
             # an echo needs every ray's wall return beyond reading + margin: cast each ray only
             # that far and stop at the first wall inside it (most beams see a wall: one ray)

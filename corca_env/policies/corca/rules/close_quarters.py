@@ -31,6 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from corca_env.geometry import point_segment_m
 from corca_env.policies.corca.rules.base import RuleConstants, RuleFlags
 
 SWEEP_SAMPLES = 4
@@ -237,10 +238,7 @@ def nearest_wall_m(x: float, y: float, walls: np.ndarray) -> float:
     """Distance from the point ``(x, y)`` to the nearest of the segments ``walls`` ``(W, 4)``."""
     best = math.inf
     for w in range(walls.shape[0]):
-        ax, ay = walls[w, 0], walls[w, 1]
-        ex, ey = walls[w, 2] - ax, walls[w, 3] - ay
-        t = min(max(((x - ax) * ex + (y - ay) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
-        best = min(best, math.hypot(x - ax - t * ex, y - ay - t * ey))
+        best = min(best, point_segment_m(x, y, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]))
     return best
 
 
