@@ -1,12 +1,12 @@
-# Keep-left on against the default C-ORCA (keep-left off) in every scenario of the study, on both
-# drives, the same 50 seeds per point (exact perception). What docs/corca-study.md's keep-left
+# The default C-ORCA (keep-left on) against C-ORCA with keep-left off in every scenario of the
+# study, on both drives, the same 50 seeds per point (exact perception). What docs/corca-study.md's keep-left
 # section reports: `corca eval --experiment configs/experiments/keep_left.yaml --workers 2
 # --out runs/keep_left` (resumable; --episodes N for fewer seeds per point).
 name: keep_left
 scenario: crossing
 policies:
   - {name: corca, label: C-ORCA}
-  - {name: corca, label: C-ORCA keep-left, params: {rules: {keep_left: true}}}
+  - {name: corca, label: C-ORCA no keep-left, params: {rules: {keep_left: false}}}
 episodes: 50
 seed: 0
 video_s: 0.0

@@ -47,7 +47,7 @@ class RuleSwitches:
     """
 
     right_priority: bool = True
-    keep_left: bool = False
+    keep_left: bool = True
     overtaking: bool = True
     left_turn: bool = True
     deadlock_recovery: bool = True
