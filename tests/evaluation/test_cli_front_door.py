@@ -219,7 +219,10 @@ def test_sigint_with_workers_exits_130_with_one_line(tmp_path: Path) -> None:
         "--policy", "goal_seek", "--episodes", "40", "--duration-s", "20", "--workers", "2",
         "--no-video", "--no-plots", "--out", str(out),
     ]  # fmt: skip
-    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(  # Ctrl-C as in a terminal, also when pytest runs with it ignored
+        command, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )  # fmt: skip
     deadline = time.monotonic() + 240
     while not list(out.glob("episodes/*/*.json")) and time.monotonic() < deadline:
         time.sleep(0.1)

@@ -211,7 +211,10 @@ def test_an_address_without_the_ray_backend_is_refused(
 def test_ctrl_c_stops_a_ray_run_in_one_line_and_keeps_its_episodes(tmp_path: Path) -> None:
     out = tmp_path / "ray"
     command = _eval(_experiment(tmp_path), out, "--backend", "ray", "--workers", "1")
-    process = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
+    process = subprocess.Popen(  # Ctrl-C as in a terminal, also when pytest runs with it ignored
+        command, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )  # fmt: skip
     deadline = time.monotonic() + 240
     while not list(out.glob("episodes/*/*.json")) and time.monotonic() < deadline:
         time.sleep(0.05)
