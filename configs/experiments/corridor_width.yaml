@@ -1,5 +1,6 @@
 # ORCA, C-ORCA and the learned baseline in the head-on corridor (4 + 4 robots) at widths
-# 2.0 ... 3.0 m: where does each get every robot through? (1.6 and 1.8 m cannot be built: the two-abreast starts overlap or leave no room for the jitter.)
+# 2.0 ... 3.0 m: where does each get every robot through? (1.6 and 1.8 m cannot be built: the
+# two-abreast starts overlap or leave no room for the jitter.)
 # `corca eval --experiment configs/experiments/corridor_width.yaml
 # --out runs/corridor_width --workers 2` (resumable; --episodes N for fewer seeds per point).
 name: corridor_width

@@ -1,7 +1,8 @@
 # The default C-ORCA (keep-left on) against C-ORCA with keep-left off in every scenario of the
-# study, on both drives, the same 50 seeds per point (exact perception). What docs/corca-study.md's keep-left
-# section reports: `corca eval --experiment configs/experiments/keep_left.yaml --workers 2
-# --out runs/keep_left` (resumable; --episodes N for fewer seeds per point).
+# study, on both drives, the same 50 seeds per point (exact perception). What the keep-left
+# section of docs/corca-study.md reports: `corca eval --experiment
+# configs/experiments/keep_left.yaml --workers 2 --out runs/keep_left` (resumable; --episodes N
+# for fewer seeds per point).
 name: keep_left
 scenario: crossing
 policies:
