@@ -85,13 +85,15 @@ class RuleThresholds:
         lane_offset_m: The overtaken robot's lane, metres left of the line from where the goal
             was taken to it.
         lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
-        lane_range_m: The keep-left lane is used while a robot coming head-on is closer;
-            passage priority counts only robots within it.
+        lane_range_m: The keep-left lane is used while a robot coming head-on is closer (0: in
+            every corridor, whether or not a robot is coming).
         lane_width_max_m: Free width across the direction of travel (to the known walls) below
             which the robot is in a corridor and keeps left; wider is open space, no lane.
         lane_ahead_m: A lane also needs the corridor to go on this far ahead (the free width
             there below ``lane_width_max_m`` too): at a junction or the mouth of a corridor
             there is no lane (0: no such check).
+        passage_range_m: Passage priority counts only robots coming out of a passage within
+            this distance.
         left_turn_deg: Leftward rotation of the preferred velocity while it is in conflict.
         block_speed_mps: Own speed and ORCA's new speed below this, with somewhere to go, is
             "blocked".
@@ -137,6 +139,7 @@ class RuleThresholds:
     lane_offset_m: float = 0.3
     lane_lookahead_m: float = 1.5
     lane_range_m: float = 3.0
+    passage_range_m: float = 3.0
     lane_width_max_m: float = 4.0
     lane_ahead_m: float = 3.0
     left_turn_deg: float = 30.0

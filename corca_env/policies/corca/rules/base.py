@@ -67,6 +67,7 @@ class RuleConstants(NamedTuple):
     lane_offset_m: float
     lane_lookahead_m: float
     lane_range_m: float
+    passage_range_m: float
     lane_width_max_m: float
     lane_ahead_m: float
     left_turn_rad: float
@@ -235,6 +236,7 @@ def constants(th: RuleThresholds) -> RuleConstants:
         lane_offset_m=th.lane_offset_m,
         lane_lookahead_m=th.lane_lookahead_m,
         lane_range_m=th.lane_range_m,
+        passage_range_m=th.passage_range_m,
         lane_width_max_m=th.lane_width_max_m,
         lane_ahead_m=th.lane_ahead_m,
         left_turn_rad=math.radians(th.left_turn_deg),

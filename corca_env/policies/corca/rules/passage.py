@@ -10,8 +10,8 @@ open (its middle is not on a wall: the closed end of a corridor is no passage)
 (:func:`passages`). A robot near a passage (the passage's middle closer than the combined
 radius) that moves towards this robot, which is not near it itself, has priority: this robot
 takes the whole avoidance for it, and while its own way leads at that robot it waits (preferred
-velocity zero; ORCA still moves it out of the way). Only robots within ``lane_range_m`` count
-(the range keep-left also uses: how far ahead a meeting is dealt with). No threshold is tuned
+velocity zero; ORCA still moves it out of the way). Only robots within ``passage_range_m`` count
+(3 m, how far ahead the rules deal with a meeting). No threshold is tuned
 for the rule; everything is read from the own observation: the known walls and the perceived
 neighbours' positions and velocities.
 """
@@ -102,7 +102,7 @@ def coming_out(nb: Neighborhood, gaps: np.ndarray, c: RuleConstants) -> np.ndarr
     Args:
         nb: The robot's view.
         gaps: :func:`passages` of the known walls.
-        c: Rule thresholds (``moving_mps``, ``lane_range_m``).
+        c: Rule thresholds (``moving_mps``, ``passage_range_m``).
     """
     k = nb.rel_pos.shape[0]
     out = np.zeros(k, dtype=np.bool_)
@@ -114,7 +114,7 @@ def coming_out(nb: Neighborhood, gaps: np.ndarray, c: RuleConstants) -> np.ndarr
         px, py = nb.rel_pos[j, 0], nb.rel_pos[j, 1]
         moving = math.hypot(vx, vy) >= c.moving_mps
         towards = px * vx + py * vy < 0.0
-        if not moving or not towards or math.hypot(px, py) > c.lane_range_m:
+        if not moving or not towards or math.hypot(px, py) > c.passage_range_m:
             continue
         width, reach = 2.0 * nb.combined[j], nb.combined[j]
         there = _near(x + px, y + py, gaps, width, reach)
