@@ -47,7 +47,7 @@ def view(rel_pos: np.ndarray, **fields: object) -> Neighborhood:
     k = len(rel_pos)
     base: dict[str, object] = {
         "position": np.zeros(2), "velocity": np.zeros(2), "direction": np.array([1.0, 0.0]),
-        "radius": 0.5, "rel_pos": np.asarray(rel_pos, dtype=float),
+        "radius": 0.5, "body_radius": 0.5, "rel_pos": np.asarray(rel_pos, dtype=float),
         "neighbor_vel": np.zeros((k, 2)), "combined": np.ones(k),
         "rel": np.zeros((k, 6), dtype=bool),
     }  # fmt: skip
@@ -170,6 +170,22 @@ def test_lane_centre_is_a_quarter_width_from_the_left_wall_but_at_least_the_own_
     # 2 x 0.558 + 1.046 = 2.162 m: none in 2.0 m, one in 2.2 m
     assert shift(-0.4, 1.0, need=2.162) == 0.0
     assert shift(-0.4, 1.1, need=2.162) == pytest.approx(1.5 - 0.558)
+
+
+def test_without_an_oncoming_robot_a_robot_like_oneself_stands_in_for_it() -> None:
+    from corca_env.policies.corca.rules.keep_left import lane_shift, oncoming_combined
+
+    coming = np.zeros((1, 6), dtype=bool)
+    coming[0, r.HEAD_ON] = True
+    nb = view(np.array([[4.0, 0.0]]), radius=0.558, body_radius=0.488, rel=coming,
+              combined=np.array([1.046]))  # fmt: skip
+    assert oncoming_combined(nb, C._replace(lane_range_m=3.0)) == 0.0  # 4 m away: not near
+    assert oncoming_combined(nb, C._replace(lane_range_m=5.0)) == pytest.approx(1.046)
+    alone = C._replace(lane_range_m=0.0)  # a lane in every corridor
+    stand_in = oncoming_combined(view(np.zeros((0, 2)), radius=0.558, body_radius=0.488), alone)
+    assert stand_in == pytest.approx(0.558 + 0.488)  # as the robot would see one like itself
+    lane = view(np.zeros((0, 2)), position=np.array([0.0, -0.4]), radius=0.558)
+    assert lane_shift(lane, corridor(1.1), alone, 2 * 0.558 + stand_in) > 0.0  # 2.2 m: fits
 
 
 def test_a_lane_needs_the_corridor_to_go_on_ahead() -> None:

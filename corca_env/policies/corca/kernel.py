@@ -61,6 +61,7 @@ class Team(NamedTuple):
         pref0s: ``(n, 2)`` goal-seeking preferred velocities.
         max_speeds: ``(n,)``.
         radii: ``(n,)`` ORCA planning radii.
+        robot_radii: ``(n,)`` bounding-disc radii.
         squeeze_radii: ``(n,)`` ORCA planning radii at ``squeeze_speed_mps``.
         squeeze_cuts: ``(n,)`` how much of ``robot_clearance_m`` each robot sheds from its
             neighbours' radii while squeezing (the share that scales with speed).
@@ -74,6 +75,7 @@ class Team(NamedTuple):
     pref0s: np.ndarray
     max_speeds: np.ndarray
     radii: np.ndarray
+    robot_radii: np.ndarray
     squeeze_radii: np.ndarray
     squeeze_cuts: np.ndarray
 
@@ -173,8 +175,10 @@ def plan_preferences(
             direction = np.array([math.cos(team.headings[i]), math.sin(team.headings[i])])
         keep_left.renew_lane(state, i, position, goal)
         rel = relations(rel_pos, neighbor_vel, velocity, direction, combined, time_horizon, c)
+        body = team.robot_radii[i] + c.robot_clearance_m
         nb = Neighborhood(
-            position, velocity, direction, team.radii[i], rel_pos, neighbor_vel, combined, rel
+            position, velocity, direction, team.radii[i], body, rel_pos, neighbor_vel, combined,
+            rel,
         )
         overtaken_by = np.zeros(m, dtype=np.bool_)
         if on.overtaking:
@@ -372,7 +376,8 @@ def step_rows(
     r = rows
     team = Team(
         r.positions, r.velocities, r.goals, r.headings, r.at_goal,
-        seek_preferences(r, world.segments, s), r.plan_speeds, r.radii, r.squeeze_radii,
+        seek_preferences(r, world.segments, s), r.plan_speeds, r.radii, r.robot_radii,
+        r.squeeze_radii,
         r.squeeze_cuts,
     )  # fmt: skip
     orca = OrcaSettings(s.neighbor_dist, s.max_neighbors, s.time_horizon, s.time_horizon_obst)

@@ -140,6 +140,8 @@ class Neighborhood(NamedTuple):
         velocity: ``(2,)`` own velocity.
         direction: ``(2,)`` unit direction of travel.
         radius: Own ORCA radius.
+        body_radius: Own bounding-disc radius plus the robot clearance: how an oncoming
+            robot like oneself sees this one.
         rel_pos: ``(k, 2)`` ``p_j - p_i``.
         neighbor_vel: ``(k, 2)`` neighbour velocities.
         combined: ``(k,)`` own ORCA radius plus each neighbour's (clearance included).
@@ -150,6 +152,7 @@ class Neighborhood(NamedTuple):
     velocity: np.ndarray
     direction: np.ndarray
     radius: float
+    body_radius: float
     rel_pos: np.ndarray
     neighbor_vel: np.ndarray
     combined: np.ndarray

@@ -74,10 +74,11 @@ def lane_velocity(
 def oncoming_combined(nb: Neighborhood, c: RuleConstants) -> float:
     """Largest combined radius of a robot coming head-on closer than ``lane_range_m`` (0: none).
 
-    With ``lane_range_m`` 0 (a lane in every corridor) a robot like oneself stands in for it.
+    With ``lane_range_m`` 0 (a lane in every corridor) a robot like oneself stands in for it:
+    the own ORCA radius plus the own disc as the other sees it.
     """
     if c.lane_range_m <= 0.0:
-        return 2.0 * nb.radius
+        return nb.radius + nb.body_radius
     largest = 0.0
     for j in range(nb.rel_pos.shape[0]):
         near = math.hypot(nb.rel_pos[j, 0], nb.rel_pos[j, 1]) < c.lane_range_m
