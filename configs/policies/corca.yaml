@@ -46,8 +46,8 @@ thresholds:
                               # passing side (steeper where 30 deg would not clear the target)
   lane_offset_m: 0.3           # the overtaken robot's lane, left of its goal line
   lane_lookahead_m: 1.5
-  lane_range_m: 5.0            # keep left while a robot coming head-on is this close (5 m: as
-                               # far as the default perception sees; 0: in every corridor)
+  lane_range_m: 0.0            # 0: keep left in every corridor; > 0: only while a robot coming
+                               # head-on is this close
   lane_width_max_m: 4.0        # free width (to the known walls) below which a robot is in a
                                # corridor: lane a quarter width from the left wall, >= own radius
   lane_ahead_m: 3.0            # a lane also needs the corridor to go on this far ahead (0: off)

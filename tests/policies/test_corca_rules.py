@@ -131,9 +131,7 @@ def test_overtaker_changes_lane_to_the_right_and_overtaken_keeps_left(
     assert abs(v_off[1]) < 1e-9  # follows in its lane
 
 
-def test_keep_left_lane_hugs_the_left_wall_of_a_corridor_while_oncoming_robots_are_near(
-    make_observation: Obs,
-) -> None:
+def test_keep_left_lane_hugs_the_left_wall_of_a_corridor(make_observation: Obs) -> None:
     walls = np.array([[[-20.0, -1.0], [20.0, -1.0]], [[-20.0, 1.0], [20.0, 1.0]]])  # 2 m wide
     me = ((0, -0.4), (0.5, 0), (8, -0.4))
     oncoming = ((2.5, 0.4), (-0.5, 0.0))
@@ -146,7 +144,12 @@ def test_keep_left_lane_hugs_the_left_wall_of_a_corridor_while_oncoming_robots_a
     )
     assert lane_y > 0.05 and plain_y < 0.0  # to the left lane; off: ORCA avoids to the right
     far = pair(make_observation, me, ((6.0, 0.4), (-0.5, 0.0)), walls=walls)
-    assert abs(CorcaPolicy(on).desired_velocity(far)[1]) < 1e-9  # nobody oncoming near
+    assert CorcaPolicy(on).desired_velocity(far)[1] > 0.05  # a lane whether or not one comes
+    near_only = CorcaParams.from_dict(
+        {"rules": {"keep_left": True, "left_turn": False}, "thresholds": {"lane_range_m": 3.0}}
+    )
+    assert CorcaPolicy(near_only).desired_velocity(obs)[1] > 0.05
+    assert abs(CorcaPolicy(near_only).desired_velocity(far)[1]) < 1e-9  # nobody coming near
     open_space = pair(make_observation, me, oncoming)
     no_walls = CorcaPolicy(on).desired_velocity(open_space)[1]
     assert no_walls == CorcaPolicy(off).desired_velocity(open_space)[1]  # open space: no lane

@@ -179,7 +179,7 @@ def plan_preferences(
         nb = Neighborhood(
             position, velocity, direction, team.radii[i], body, rel_pos, neighbor_vel, combined,
             rel,
-        )
+        )  # fmt: skip
         overtaken_by = np.zeros(m, dtype=np.bool_)
         if on.overtaking:
             pref_speed = math.hypot(team.pref0s[i, 0], team.pref0s[i, 1])

@@ -85,9 +85,9 @@ class RuleThresholds:
         lane_offset_m: The overtaken robot's lane, metres left of the line from where the goal
             was taken to it.
         lane_lookahead_m: The lane is pursued towards a point this far ahead along it.
-        lane_range_m: The keep-left lane is used while a robot coming head-on is closer (5 m:
-            wherever the default perception, ``perception.range_m``, sees one; 0: in every
-            corridor, whether or not a robot is coming).
+        lane_range_m: The keep-left lane is used only while a robot coming head-on is closer
+            than this; 0 (the default): in every corridor, whether or not one is coming, so
+            that groups are in file before they meet.
         lane_width_max_m: Free width across the direction of travel (to the known walls) below
             which the robot is in a corridor and keeps left; wider is open space, no lane.
         lane_ahead_m: A lane also needs the corridor to go on this far ahead (the free width
@@ -139,7 +139,7 @@ class RuleThresholds:
     overtake_angle_deg: float = 30.0
     lane_offset_m: float = 0.3
     lane_lookahead_m: float = 1.5
-    lane_range_m: float = 5.0
+    lane_range_m: float = 0.0
     passage_range_m: float = 3.0
     lane_width_max_m: float = 4.0
     lane_ahead_m: float = 3.0

@@ -1,17 +1,19 @@
-"""Keep left: in a corridor with oncoming robots near, drive in the lane on the left of travel.
+"""Keep left: in a corridor, drive in the lane on the left of the direction of travel.
 
 The lane comes from the known walls near the robot: across its direction of travel it measures
 the free width (:func:`~.base.free_distance` to the left and to the right, up to
 ``lane_width_max_m``; wider is open space, where there is no lane). The lane's centre lies a
 quarter of that width from the left wall (the middle of the left half), but never closer to it
 than the own ORCA radius, and never beyond the middle. There is a lane only where two fit (the
-own ORCA disc and the oncoming robot's, each its radius from its left wall, a combined radius
+own ORCA disc and an oncoming robot's, each its radius from its left wall, a combined radius
 apart: 2.16 m for two P3-ATs on ``diff``; narrower, the robots pass in single file or not at
-all) and where the corridor goes on ``lane_ahead_m`` ahead, so that the lanes end before a
-junction or the mouth of a corridor, where the crossing rules decide. Oncoming robots keep to
-their left, so the two directions pass in separate lanes; a robot that still has to merge left
-waits for the one in its lane beside it (:func:`merge_speed`), and in a corridor an overtake
-target with no room to pass on either side is followed, not overtaken
+all; with no robot coming, one like oneself stands in for it) and where the corridor goes on
+``lane_ahead_m`` ahead, so that the lanes end before a junction or the mouth of a corridor,
+where the crossing rules decide. The lane is kept whether or not a robot is coming
+(``lane_range_m`` 0, the default), so a group is in file before it meets the other; oncoming
+robots keep to their left, so the two directions pass in separate lanes; a robot that still
+has to merge left waits for the one in its lane beside it (:func:`merge_speed`), and in a
+corridor an overtake target with no room to pass on either side is followed, not overtaken
 (:func:`~.overtaking.overtake_side`). The lane fades out over the last ``2 * lane_lookahead_m``
 to the goal, so it ends at the goal itself.
 """
@@ -72,10 +74,11 @@ def lane_velocity(
 
 @njit(cache=True)
 def oncoming_combined(nb: Neighborhood, c: RuleConstants) -> float:
-    """Largest combined radius of a robot coming head-on closer than ``lane_range_m`` (0: none).
+    """The combined radius the lane check reserves for an oncoming robot (0: no lane now).
 
-    With ``lane_range_m`` 0 (a lane in every corridor) a robot like oneself stands in for it:
-    the own ORCA radius plus the own disc as the other sees it.
+    With ``lane_range_m`` 0 (the default: a lane in every corridor) a robot like oneself stands
+    in for it, the own ORCA radius plus the own disc as the other sees it; otherwise the largest
+    combined radius of a robot coming head-on closer than ``lane_range_m``.
     """
     if c.lane_range_m <= 0.0:
         return nb.radius + nb.body_radius
@@ -150,7 +153,7 @@ def keep_left(
     corridor: bool,
     c: RuleConstants,
 ) -> np.ndarray:
-    """``pref`` steered into the lane on the left of travel while an oncoming robot is near.
+    """``pref`` steered into the lane on the left of travel (see :func:`oncoming_combined`).
 
     The target is ``lane_lookahead_m`` ahead, shifted by :func:`lane_shift` (faded out over the
     last ``2 * lane_lookahead_m`` to the goal); the speed stays ``|pref|``. ``corridor`` is
