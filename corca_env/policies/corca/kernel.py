@@ -377,8 +377,7 @@ def step_rows(
     team = Team(
         r.positions, r.velocities, r.goals, r.headings, r.at_goal,
         seek_preferences(r, world.segments, s), r.plan_speeds, r.radii, r.robot_radii,
-        r.squeeze_radii,
-        r.squeeze_cuts,
+        r.squeeze_radii, r.squeeze_cuts,
     )  # fmt: skip
     orca = OrcaSettings(s.neighbor_dist, s.max_neighbors, s.time_horizon, s.time_horizon_obst)
     new = corca_velocities(team, r.neighbors, r.counts, world, orca, s.dt, on, c, state)

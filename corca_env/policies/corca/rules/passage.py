@@ -10,10 +10,10 @@ open (its middle is not on a wall: the closed end of a corridor is no passage)
 (:func:`passages`). A robot near a passage (the passage's middle closer than the combined
 radius) that moves towards this robot, which is not near it itself, has priority: this robot
 takes the whole avoidance for it, and while its own way leads at that robot it waits (preferred
-velocity zero; ORCA still moves it out of the way). Only robots within ``passage_range_m`` count
-(3 m, how far ahead the rules deal with a meeting). No threshold is tuned
-for the rule; everything is read from the own observation: the known walls and the perceived
-neighbours' positions and velocities.
+velocity zero; ORCA still moves it out of the way). Only robots within ``passage_range_m``
+(3 m, how far ahead the rules deal with a meeting) count. No threshold is tuned for the rule;
+everything is read from the own observation: the known walls and the perceived neighbours'
+positions and velocities.
 """
 
 from __future__ import annotations
