@@ -19,7 +19,7 @@ orca:                         # the ORCA core, as configs/policies/orca.yaml
 rules:                        # each rule can be switched off alone
   right_priority: true        # give way (larger share) to a conflicting crossing robot on the right
   keep_left: true             # in a corridor with room for two lanes, keep to the left one
-                              # while a robot comes head-on; followers fall in behind
+                              # (when: thresholds.lane_range_m); followers fall in behind
   overtaking: true            # pass slower robots on the right (or where only the left has room); overtaken keeps left
   left_turn: true             # rotate the preference left while it breaks a half-plane
   deadlock_recovery: true     # blocked robots yield by the compass convention
