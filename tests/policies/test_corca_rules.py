@@ -47,7 +47,8 @@ def view(rel_pos: np.ndarray, **fields: object) -> Neighborhood:
     k = len(rel_pos)
     base: dict[str, object] = {
         "position": np.zeros(2), "velocity": np.zeros(2), "direction": np.array([1.0, 0.0]),
-        "radius": 0.5, "body_radius": 0.5, "rel_pos": np.asarray(rel_pos, dtype=float),
+        "radius": 0.5, "body_radius": 0.5, "squeeze_radius": 0.5, "squeeze_cut": 0.0,
+        "rel_pos": np.asarray(rel_pos, dtype=float),
         "neighbor_vel": np.zeros((k, 2)), "combined": np.ones(k),
         "rel": np.zeros((k, 6), dtype=bool),
     }  # fmt: skip
@@ -362,6 +363,32 @@ def test_lane_change_side_is_the_rule_side_unless_only_the_other_has_room(
     nb = view(rel_pos, direction=direction, rel=rel, position=position, radius=0.56)
     side = overtake_side(nb, np.array([True]), corridor(1.85))
     assert side == expected_side
+
+
+@pytest.mark.parametrize(
+    ("lanes", "along_m", "squeeze_radius", "expected_side"),
+    [
+        (True, 0.98, 0.508, 1.0),  # too close to cross in front: own (left) side, squeezed
+        (True, 0.98, 0.558, -1.0),  # squeeze off: the full disc does not fit, so the right
+        (True, 1.5, 0.508, -1.0),  # far enough behind to cross in front of it: the right
+        (False, 0.98, 0.508, -1.0),  # no two lanes here: the full disc decides
+    ],
+)
+def test_a_parked_robot_close_ahead_is_passed_on_the_own_side_where_the_squeeze_disc_fits(
+    lanes: bool, along_m: float, squeeze_radius: float, expected_side: float
+) -> None:
+    from corca_env.policies.corca.rules.overtaking import overtake_side
+
+    # Parked 0.29 m left of the centre of a 3.7 m corridor: 1.56 m to the left wall, where the
+    # full diff disc needs 0.558 + 0.488 + 0.558 = 1.604 m and the squeeze disc 1.504 m.
+    rel = np.zeros((1, 6), dtype=bool)
+    rel[0, r.STANDING] = True
+    nb = view(
+        np.array([[along_m, -0.24]]), position=np.array([5.07, 0.53]), radius=0.558,
+        squeeze_radius=squeeze_radius, combined=np.array([0.558 + 0.488]), rel=rel,
+    )  # fmt: skip
+    walls = corridor(1.85)
+    assert overtake_side(nb, np.array([True]), walls, True, lanes) == expected_side
 
 
 def test_a_robot_held_up_ahead_is_not_overtaken_by_its_queueing_peer() -> None:

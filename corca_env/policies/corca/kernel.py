@@ -176,9 +176,11 @@ def plan_preferences(
         keep_left.renew_lane(state, i, position, goal)
         rel = relations(rel_pos, neighbor_vel, velocity, direction, combined, time_horizon, c)
         body = team.robot_radii[i] + c.robot_clearance_m
+        squeeze_radius = team.squeeze_radii[i] if on.squeeze else team.radii[i]
+        squeeze_cut = team.squeeze_cuts[i] if on.squeeze else 0.0
         nb = Neighborhood(
-            position, velocity, direction, team.radii[i], body, rel_pos, neighbor_vel, combined,
-            rel,
+            position, velocity, direction, team.radii[i], body, squeeze_radius, squeeze_cut,
+            rel_pos, neighbor_vel, combined, rel,
         )  # fmt: skip
         overtaken_by = np.zeros(m, dtype=np.bool_)
         if on.overtaking:

@@ -142,6 +142,10 @@ class Neighborhood(NamedTuple):
         radius: Own ORCA radius.
         body_radius: Own bounding-disc radius plus the robot clearance: how an oncoming
             robot like oneself sees this one.
+        squeeze_radius: Own ORCA radius while squeezing (:mod:`.squeeze`; ``radius`` with the
+            squeeze off).
+        squeeze_cut: How much of the robot clearance the own view of each neighbour sheds
+            while squeezing (0 with the squeeze off).
         rel_pos: ``(k, 2)`` ``p_j - p_i``.
         neighbor_vel: ``(k, 2)`` neighbour velocities.
         combined: ``(k,)`` own ORCA radius plus each neighbour's (clearance included).
@@ -153,6 +157,8 @@ class Neighborhood(NamedTuple):
     direction: np.ndarray
     radius: float
     body_radius: float
+    squeeze_radius: float
+    squeeze_cut: float
     rel_pos: np.ndarray
     neighbor_vel: np.ndarray
     combined: np.ndarray

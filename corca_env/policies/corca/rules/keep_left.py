@@ -122,6 +122,18 @@ def lane_shift(nb: Neighborhood, walls: np.ndarray, c: RuleConstants, need: floa
 
 
 @njit(cache=True)
+def lanes_fit(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> bool:
+    """Whether two lanes fit across the direction of travel here (:func:`keep_left`'s width).
+
+    The width :func:`lane_shift` needs for two lanes with a robot like oneself oncoming, below
+    ``lane_width_max_m``.
+    """
+    to_left, to_right = free_sides(nb.position, nb.direction, walls, c.lane_width_max_m)
+    width = to_left + to_right
+    return 3.0 * nb.radius + nb.body_radius <= width < c.lane_width_max_m
+
+
+@njit(cache=True)
 def corridor_ahead(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> bool:
     """Whether the corridor goes on ``lane_ahead_m`` ahead (free width below the lane maximum).
 

@@ -25,6 +25,7 @@ from corca_env.policies.corca.rules.base import (
     nearest,
     rotate,
 )
+from corca_env.policies.corca.rules.keep_left import lanes_fit
 
 
 @njit(cache=True)
@@ -75,7 +76,11 @@ def give_way(
 
 @njit(cache=True)
 def overtake_side(
-    nb: Neighborhood, passing: np.ndarray, walls: np.ndarray, follow: bool = False
+    nb: Neighborhood,
+    passing: np.ndarray,
+    walls: np.ndarray,
+    follow: bool = False,
+    lanes: bool = False,
 ) -> float:
     """Side of the lane change past the nearest overtake target: -1 right, +1 left, 0 none.
 
@@ -85,16 +90,25 @@ def overtake_side(
     (``combined + radius`` from the target's centre), so a robot parked off-centre in a corridor
     is passed where it can be passed at all. With ``follow`` (keep-left on, in a corridor), a
     target that leaves the room on neither side is not overtaken (0): the robot falls in behind
-    it in its lane. ``walls`` are ``(m, 4)`` segments.
+    it in its lane. With ``lanes`` (two keep-left lanes fit here), a robot less than a combined
+    radius behind a standing target keeps to its own side wherever the squeeze disc fits there
+    (:mod:`.squeeze`): it is too close to cross in front of the target, and the way round it to
+    the other side can lead into a gap between parked robots that no disc fits. ``walls`` are
+    ``(m, 4)`` segments.
     """
     j = nearest(nb.rel_pos, passing)
     target = nb.position + nb.rel_pos[j]
     need = nb.combined[j] + nb.radius
     left = np.array([-nb.direction[1], nb.direction[0]])
     lateral = nb.rel_pos[j, 0] * left[0] + nb.rel_pos[j, 1] * left[1]
-    side = -1.0 if not nb.rel[j, STANDING] or lateral > 0.0 else 1.0
+    standing = nb.rel[j, STANDING]
+    side = -1.0 if not standing or lateral > 0.0 else 1.0
     room = free_distance(target, side * left, walls, need)
-    if room < need:
+    own_need = need
+    along = nb.rel_pos[j, 0] * nb.direction[0] + nb.rel_pos[j, 1] * nb.direction[1]
+    if lanes and standing and along < nb.combined[j]:
+        own_need = nb.combined[j] - nb.radius - nb.squeeze_cut + 2.0 * nb.squeeze_radius
+    if room < own_need:
         if free_distance(target, -side * left, walls, need) < need:
             return 0.0 if follow else side
         side = -side
@@ -135,11 +149,12 @@ def change_lane(
 
     An overtaker heads :func:`lane_change_angle` to its :func:`overtake_side` at ``speed``; an
     overtaken robot (its lane already in ``pref``) goes no faster than it moves now. ``follow``:
-    as in :func:`overtake_side`.
+    as in :func:`overtake_side`, which also gets ``lanes`` where two fit (:func:`.lanes_fit`).
     """
     passing = overtake_targets(nb, speed, c)
     if passing.any():
-        side = overtake_side(nb, passing, walls, follow)
+        lanes = follow and lanes_fit(nb, walls, c)
+        side = overtake_side(nb, passing, walls, follow, lanes)
         if side == 0.0:
             passing[:] = False
         else:
