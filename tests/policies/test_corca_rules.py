@@ -368,13 +368,13 @@ def test_lane_change_side_is_the_rule_side_unless_only_the_other_has_room(
 @pytest.mark.parametrize(
     ("lanes", "along_m", "squeeze_radius", "expected_side"),
     [
-        (True, 0.98, 0.508, 1.0),  # too close to cross in front: own (left) side, squeezed
-        (True, 0.98, 0.558, -1.0),  # squeeze off: the full disc does not fit, so the right
+        (True, 0.98, 0.508, 1.0),  # too close to cross in front: no switch, squeeze past
+        (True, 0.98, 0.558, -1.0),  # squeeze off: no disc fits on the left, so the right
         (True, 1.5, 0.508, -1.0),  # far enough behind to cross in front of it: the right
         (False, 0.98, 0.508, -1.0),  # no two lanes here: the full disc decides
     ],
 )
-def test_a_parked_robot_close_ahead_is_passed_on_the_own_side_where_the_squeeze_disc_fits(
+def test_a_robot_close_behind_a_parked_one_stays_on_its_side_where_the_squeeze_disc_fits(
     lanes: bool, along_m: float, squeeze_radius: float, expected_side: float
 ) -> None:
     from corca_env.policies.corca.rules.overtaking import overtake_side

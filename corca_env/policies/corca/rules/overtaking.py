@@ -91,9 +91,9 @@ def overtake_side(
     is passed where it can be passed at all. With ``follow`` (keep-left on, in a corridor), a
     target that leaves the room on neither side is not overtaken (0): the robot falls in behind
     it in its lane. With ``lanes`` (two keep-left lanes fit here), a robot less than a combined
-    radius behind a standing target keeps to its own side wherever the squeeze disc fits there
-    (:mod:`.squeeze`): it is too close to cross in front of the target, and the way round it to
-    the other side can lead into a gap between parked robots that no disc fits. ``walls`` are
+    radius behind a standing target does not switch to the other side where the squeeze disc
+    fits on its own (:mod:`.squeeze`): it is too close to cross in front of the target, and the
+    way round it can lead into a gap between parked robots that no disc fits. ``walls`` are
     ``(m, 4)`` segments.
     """
     j = nearest(nb.rel_pos, passing)
@@ -104,14 +104,13 @@ def overtake_side(
     standing = nb.rel[j, STANDING]
     side = -1.0 if not standing or lateral > 0.0 else 1.0
     room = free_distance(target, side * left, walls, need)
-    own_need = need
-    along = nb.rel_pos[j, 0] * nb.direction[0] + nb.rel_pos[j, 1] * nb.direction[1]
-    if lanes and standing and along < nb.combined[j]:
-        own_need = nb.combined[j] - nb.radius - nb.squeeze_cut + 2.0 * nb.squeeze_radius
-    if room < own_need:
+    if room < need:
         if free_distance(target, -side * left, walls, need) < need:
             return 0.0 if follow else side
-        side = -side
+        along = nb.rel_pos[j, 0] * nb.direction[0] + nb.rel_pos[j, 1] * nb.direction[1]
+        squeezed = nb.combined[j] - nb.radius - nb.squeeze_cut + 2.0 * nb.squeeze_radius
+        if not (lanes and standing and along < nb.combined[j] and room >= squeezed):
+            side = -side
     return side
 
 
