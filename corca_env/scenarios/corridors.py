@@ -79,10 +79,12 @@ class OvertakingParams:
 
     Attributes:
         num_robots: Robot count; the front half is slow.
-        width_m: Corridor width. The default leaves a passing lane on both sides of a robot
-            parked anywhere within the goal tolerance (0.3 m) of its centreline goal: half the
-            width >= 0.3 + parked radius (0.438) + two passing ORCA discs on diff (2 x 0.558).
-            At 3.0 m no fast robot's ORCA disc fits beside a robot parked on the centreline.
+        width_m: Corridor width. The default leaves room on both sides of a robot parked
+            anywhere within the goal tolerance (0.3 m) of its centreline goal for a C-ORCA
+            robot squeezing past on diff: half the width >= 0.3 + parked radius and clearance
+            (0.488) + two squeeze discs (2 x 0.508); the full-speed discs (2 x 0.558) fit on
+            both sides within 0.246 m of the goal. At 3.0 m no fast robot's ORCA disc fits
+            beside a robot parked on the centreline.
         spacing_m: Gap between successive robots in the start column.
         slow_speed_mps: Speed cap of the slow robots (the fast ones use the robot limit).
         jitter_m: Seeded uniform jitter of each start coordinate (0 = the same case every seed).
