@@ -73,6 +73,12 @@ def lane_velocity(
 
 
 @njit(cache=True)
+def stand_in_combined(nb: Neighborhood) -> float:
+    """Combined radius of an oncoming robot like oneself: own ORCA radius plus own disc."""
+    return nb.radius + nb.body_radius
+
+
+@njit(cache=True)
 def oncoming_combined(nb: Neighborhood, c: RuleConstants) -> float:
     """The combined radius the lane check reserves for an oncoming robot (0: no lane now).
 
@@ -81,7 +87,7 @@ def oncoming_combined(nb: Neighborhood, c: RuleConstants) -> float:
     combined radius of a robot coming head-on closer than ``lane_range_m``.
     """
     if c.lane_range_m <= 0.0:
-        return nb.radius + nb.body_radius
+        return stand_in_combined(nb)
     largest = 0.0
     for j in range(nb.rel_pos.shape[0]):
         near = math.hypot(nb.rel_pos[j, 0], nb.rel_pos[j, 1]) < c.lane_range_m
@@ -130,7 +136,7 @@ def lanes_fit(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> bool:
     """
     to_left, to_right = free_sides(nb.position, nb.direction, walls, c.lane_width_max_m)
     width = to_left + to_right
-    return 3.0 * nb.radius + nb.body_radius <= width < c.lane_width_max_m
+    return 2.0 * nb.radius + stand_in_combined(nb) <= width < c.lane_width_max_m
 
 
 @njit(cache=True)
