@@ -290,6 +290,9 @@ def echo_obstacles(
     n, k, beams = neighbors.shape[0], neighbors.shape[1], mounts.shape[0]
     table = np.zeros((n, k + beams, 5))
     total = np.empty(n, dtype=np.int64)
+    axes = np.empty((beams, 2))  # the transducers' body-frame axes, the same for every robot
+    for b in range(beams):
+        axes[b, 0], axes[b, 1] = math.cos(mounts[b, 2]), math.sin(mounts[b, 2])
     for i in range(n):
         m = counts[i]
         table[i, :m] = neighbors[i, :m]
@@ -298,12 +301,14 @@ def echo_obstacles(
         for b in range(beams):
             if ranges[i, b] > c.echo_range_m:
                 continue
-            bx = mounts[b, 0] + ranges[i, b] * math.cos(mounts[b, 2])
-            by = mounts[b, 1] + ranges[i, b] * math.sin(mounts[b, 2])
+            bx = mounts[b, 0] + ranges[i, b] * axes[b, 0]
+            by = mounts[b, 1] + ranges[i, b] * axes[b, 1]
             rx, ry = ch * bx - sh * by, sh * bx + ch * by
-            if nearest_wall_m(positions[i, 0] + rx, positions[i, 1] + ry, walls) <= (
-                c.echo_wall_tol_m
-            ) or explained(rx, ry, neighbors[i], m, c.echo_disc_tol_m):
+            if (
+                explained(rx, ry, neighbors[i], m, c.echo_disc_tol_m)
+                or nearest_wall_m(positions[i, 0] + rx, positions[i, 1] + ry, walls)
+                <= c.echo_wall_tol_m
+            ):
                 continue
             table[i, row, 0], table[i, row, 1], table[i, row, 4] = rx, ry, c.echo_margin_m
             row += 1
