@@ -222,9 +222,11 @@ class TrackerConfig:
         near_coast_max_steps: Steps a confirmed track within ``near_m`` may coast unpaired
             (parked robots in a beam gap); ``coast_max_steps`` if larger.
         tentative_inflation_m: Extra radius of a reported tentative track.
-        velocity_deadband_std: A track whose speed is within this many of its velocity
-            standard deviations of rest is reported standing (0 = always the filter's
-            velocity): a standing robot's velocity is then not its estimate's noise.
+        velocity_deadband_std: A track whose speed is within this many standard deviations
+            of rest, the velocity estimate's along its own direction, is reported standing
+            (0 = always the filter's velocity): a standing robot's velocity is then not its
+            estimate's noise, while a robot coming down a beam, whose range rate is soon known,
+            is reported moving even though its velocity across the beams is not yet.
         edge_entry_m: ``single_ray`` only: when a beam starts hitting a tracked robot, its
             footprint's edge is on that beam's line and its centre this far from it, on the
             side of the beams that hit it before (beam-to-beam transit). The default is the
@@ -279,7 +281,7 @@ class TrackerConfig:
     ahead_half_angle_deg: float = 30.0
     near_coast_max_steps: int = 50
     tentative_inflation_m: float = 0.1
-    velocity_deadband_std: float = 1.0
+    velocity_deadband_std: float = 0.75
     gap_push_m: float = 0.0
     cone_overlap_tol_m: float = 0.15
     edge_entry_m: float = 0.27

@@ -256,12 +256,18 @@ def _position_std(p: np.ndarray) -> float:
 
 
 @numba.njit(cache=True)
-def _velocity_std(p: np.ndarray) -> float:
-    """Square root of the largest eigenvalue of the velocity covariance."""
-    a, b, d = p[2, 2], p[2, 3], p[3, 3]
-    half_tr = 0.5 * (a + d)
-    disc = math.sqrt(max(0.25 * (a - d) ** 2 + b * b, 0.0))
-    return math.sqrt(max(half_tr + disc, 0.0))
+def _distinct_from_rest(p: np.ndarray, vx: float, vy: float, band: float) -> bool:
+    """Whether the velocity ``(vx, vy)`` exceeds ``band`` standard deviations along itself.
+
+    The standard deviation is the velocity covariance's along the estimate's own direction
+    (``sqrt(u' P u)``, ``u`` the unit velocity), so ``|v| > band * sd`` is
+    ``|v|^4 > band^2 v' P v``. Along a beam the velocity is known within a few steps, across it
+    much later: a robot coming straight down a beam moves, by this test, as soon as its range
+    rate shows it, while noise across the beams stays within the band.
+    """
+    sq = vx * vx + vy * vy
+    spread = vx * vx * p[2, 2] + 2.0 * vx * vy * p[2, 3] + vy * vy * p[3, 3]
+    return sq * sq > band * band * spread
 
 
 @numba.njit(cache=True)
@@ -801,11 +807,10 @@ def tracker_step(
             table[i, slot, 0] = state_x[i, t, 0] - poses[i, 0]
             table[i, slot, 1] = state_x[i, t, 1] - poses[i, 1]
             # a velocity within the deadband (x its standard deviation) of rest reads as rest
-            speed = math.hypot(state_x[i, t, 2], state_x[i, t, 3])
-            band = prm[P_VEL_DEADBAND] * _velocity_std(state_p[i, t])
-            keep = 1.0 if speed > band else 0.0
-            table[i, slot, 2] = state_x[i, t, 2] * keep
-            table[i, slot, 3] = state_x[i, t, 3] * keep
+            vel_x, vel_y = state_x[i, t, 2], state_x[i, t, 3]
+            moving = _distinct_from_rest(state_p[i, t], vel_x, vel_y, prm[P_VEL_DEADBAND])
+            table[i, slot, 2] = vel_x if moving else 0.0
+            table[i, slot, 3] = vel_y if moving else 0.0
             inflation = min(prm[P_RADIUS_GAIN] * _position_std(state_p[i, t]), prm[P_RADIUS_CAP])
             if status[i, t] == TENTATIVE:
                 inflation += prm[P_TENT_EXTRA]

@@ -20,6 +20,7 @@ from corca_env.sensors.estimation_quality import EstimationQuality
 from corca_env.sensors.grid import near_pairs
 from corca_env.sensors.sonar import SonarRing
 from corca_env.sensors.sonar_tracker import SonarTracker
+from corca_env.sensors.sonar_tracker_kernels import _distinct_from_rest
 
 ALL = np.ones(8, dtype=bool)
 
@@ -330,7 +331,9 @@ def test_a_robot_first_echoed_ahead_is_reported_farther_out_than_one_to_the_side
     assert counts[0] == int(reported)  # one echo: a tentative track, not yet confirmed
 
 
-@pytest.mark.parametrize(("deadband", "standing"), [(1.0, True), (0.0, False)])
+@pytest.mark.parametrize(
+    ("deadband", "standing"), [(TrackerConfig().velocity_deadband_std, True), (0.0, False)]
+)
 def test_a_standing_robot_is_reported_standing_despite_range_noise(
     deadband: float, standing: bool
 ) -> None:
@@ -345,6 +348,32 @@ def test_a_standing_robot_is_reported_standing_despite_range_noise(
             assert counts[0] == 1
             speeds.append(np.hypot(*table[0, 0, 2:4]))
     assert (max(speeds) == 0.0) == standing, max(speeds)
+
+
+def test_a_velocity_is_told_from_rest_by_its_spread_along_itself() -> None:
+    spread = np.zeros((4, 4))
+    spread[2, 2], spread[3, 3] = 0.2**2, 0.5**2  # velocity known to 0.2 m/s in x, 0.5 in y
+    assert _distinct_from_rest(spread, -0.3, 0.0, 0.75)  # along the well-known axis: moving
+    assert not _distinct_from_rest(spread, 0.0, 0.3, 0.75)  # as fast across: within the noise
+    assert not _distinct_from_rest(spread, -0.3, 0.0, 2.0)
+
+
+def test_an_oncoming_robot_is_reported_coming_from_its_second_estimate() -> None:
+    sonar = SonarConfig()
+    tracker = _tracker(2, sonar)
+    rng = np.random.default_rng(0)
+    speed = 0.6
+    velocities = np.array([[speed, 0.0], [-speed, 0.0]])
+    estimates = []
+    for step in range(30):  # two robots driving at each other, 0.1 m off one line
+        travelled = speed * DT * step
+        poses = np.array([[travelled, 0.0, 0.0], [4.0 - travelled, 0.1, math.pi]])
+        table, counts = tracker.update(_scan(poses, sonar, rng), poses, velocities, ALL[:2])
+        if counts[0]:
+            estimates.append(table[0, 0].copy())
+    assert len(estimates) >= 5
+    assert estimates[0][2] == 0.0  # the first echo: no velocity yet
+    assert all(e[2] < -0.3 for e in estimates[1:5]), [e[2] for e in estimates[:5]]
 
 
 def _first_echo_bearing_errors(tolerance: float) -> list[float]:
