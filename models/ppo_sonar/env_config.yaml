@@ -63,9 +63,11 @@ perception:
     radius_std_gain: 1.0
     radius_inflation_max_m: 0.2
     near_m: 1.5
+    near_ahead_m: 2.0
+    ahead_half_angle_deg: 30.0
     near_coast_max_steps: 50
     tentative_inflation_m: 0.1
-    velocity_deadband_std: 1.0
+    velocity_deadband_std: 0.75
     gap_push_m: 0.0
     cone_overlap_tol_m: 0.15
     edge_entry_m: 0.27
