@@ -160,11 +160,11 @@ def test_keep_left_lane_hugs_the_left_wall_of_a_corridor(make_observation: Obs) 
 
 
 def test_lane_centre_is_a_quarter_width_from_the_left_wall_but_at_least_the_own_radius() -> None:
-    from corca_env.policies.corca.rules.keep_left import lane_shift
+    from corca_env.policies.corca.rules.keep_left import free_across, lane_shift
 
     def shift(y: float, half_width: float, need: float = 0.0, radius: float = 0.558) -> float:
         nb = view(np.zeros((0, 2)), position=np.array([0.0, y]), radius=radius)
-        return lane_shift(nb, corridor(half_width), C, need)
+        return lane_shift(nb, free_across(nb, corridor(half_width), C), C, need)
 
     assert shift(-0.4, 1.5) == pytest.approx(1.9 - 0.75)  # 3 m: a quarter width, 0.75 m
     assert shift(-0.4, 1.0) == pytest.approx(1.4 - 0.558)  # 2 m: the radius, hugging the wall
@@ -177,7 +177,11 @@ def test_lane_centre_is_a_quarter_width_from_the_left_wall_but_at_least_the_own_
 
 
 def test_without_an_oncoming_robot_a_robot_like_oneself_stands_in_for_it() -> None:
-    from corca_env.policies.corca.rules.keep_left import lane_shift, oncoming_combined
+    from corca_env.policies.corca.rules.keep_left import (
+        free_across,
+        lane_shift,
+        oncoming_combined,
+    )
 
     coming = np.zeros((1, 6), dtype=bool)
     coming[0, r.HEAD_ON] = True
@@ -189,11 +193,12 @@ def test_without_an_oncoming_robot_a_robot_like_oneself_stands_in_for_it() -> No
     stand_in = oncoming_combined(view(np.zeros((0, 2)), radius=0.558, body_radius=0.488), alone)
     assert stand_in == pytest.approx(0.558 + 0.488)  # as the robot would see one like itself
     lane = view(np.zeros((0, 2)), position=np.array([0.0, -0.4]), radius=0.558)
-    assert lane_shift(lane, corridor(1.1), alone, 2 * 0.558 + stand_in) > 0.0  # 2.2 m: fits
+    sides = free_across(lane, corridor(1.1), alone)
+    assert lane_shift(lane, sides, alone, 2 * 0.558 + stand_in) > 0.0  # 2.2 m: fits
 
 
 def test_a_lane_needs_the_corridor_to_go_on_ahead() -> None:
-    from corca_env.policies.corca.rules.keep_left import corridor_ahead, in_corridor
+    from corca_env.policies.corca.rules.keep_left import corridor_ahead, free_across, in_corridor
 
     # a 3 m corridor along x from -20 to 0 that opens into a room (walls 6 m apart) beyond x = 0
     walls = np.array([
@@ -205,7 +210,7 @@ def test_a_lane_needs_the_corridor_to_go_on_ahead() -> None:
 
     def at(x: float, c: RuleConstants = ahead) -> tuple[bool, bool]:
         nb = view(np.zeros((0, 2)), position=np.array([x, 0.0]))
-        return corridor_ahead(nb, walls, c), in_corridor(nb, walls, c)
+        return corridor_ahead(nb, walls, c), in_corridor(nb, free_across(nb, walls, c), walls, c)
 
     assert at(-10.0) == (True, True)  # deep in the corridor
     assert at(-2.0) == (False, False)  # 2 m before its mouth: the room lies 3 m ahead

@@ -115,17 +115,21 @@ def shape_preference(
     """
     speed = math.hypot(pref0[0], pref0[1])
     overtaken = bool(overtaken_by.any())
-    corridor = on.keep_left and keep_left.in_corridor(nb, walls, c)
+    sides = keep_left.free_across(nb, walls, c) if on.keep_left else (np.inf, np.inf)
+    corridor = on.keep_left and keep_left.in_corridor(nb, sides, walls, c)
     pref = pref0.copy()
     if overtaken:
         pref = keep_left.lane_velocity(
             nb.position, lane_start, goal, c.lane_offset_m, c.lane_lookahead_m, speed
         )
     elif on.keep_left:
-        pref = keep_left.keep_left(nb, pref, goal, walls, corridor, c)
+        pref = keep_left.keep_left(nb, pref, goal, sides, corridor, c)
     passing = np.zeros(nb.rel_pos.shape[0], dtype=np.bool_)
     if on.overtaking:
-        pref, passing = overtaking.change_lane(nb, pref, speed, overtaken, walls, corridor, c)
+        lanes = corridor and keep_left.lanes_fit(nb, sides, c)
+        pref, passing = overtaking.change_lane(
+            nb, pref, speed, overtaken, walls, corridor, lanes, c
+        )
     if on.left_turn:
         pref = left_turn.turn_left(nb, pref, passing, time_horizon, c)
     return pref

@@ -106,7 +106,19 @@ def free_sides(
 
 
 @njit(cache=True)
-def lane_shift(nb: Neighborhood, walls: np.ndarray, c: RuleConstants, need: float) -> float:
+def free_across(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> tuple[float, float]:
+    """Free distance to the walls on the left and the right of travel, up to the lane maximum.
+
+    Computed once per robot and step; the corridor test, the lane and the overtaking rule's
+    "two lanes fit" all read it.
+    """
+    return free_sides(nb.position, nb.direction, walls, c.lane_width_max_m)
+
+
+@njit(cache=True)
+def lane_shift(
+    nb: Neighborhood, sides: tuple[float, float], c: RuleConstants, need: float
+) -> float:
     """How far left (negative: right) of the robot its lane's centre lies; 0 without a lane.
 
     There is a lane where the free width across the direction of travel is below
@@ -114,12 +126,12 @@ def lane_shift(nb: Neighborhood, walls: np.ndarray, c: RuleConstants, need: floa
 
     Args:
         nb: The robot's view (position, direction of travel, ORCA radius).
-        walls: ``(m, 4)`` known wall segments.
+        sides: :func:`free_across` of this view.
         c: Rule thresholds (``lane_width_max_m``).
         need: Least free width with a lane.
     """
     reach = c.lane_width_max_m
-    to_left, to_right = free_sides(nb.position, nb.direction, walls, reach)
+    to_left, to_right = sides
     width = to_left + to_right
     if to_left >= reach or to_right >= reach or width >= reach or width < need:
         return 0.0
@@ -128,14 +140,13 @@ def lane_shift(nb: Neighborhood, walls: np.ndarray, c: RuleConstants, need: floa
 
 
 @njit(cache=True)
-def lanes_fit(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> bool:
+def lanes_fit(nb: Neighborhood, sides: tuple[float, float], c: RuleConstants) -> bool:
     """Whether two lanes fit across the direction of travel here (:func:`keep_left`'s width).
 
     The width :func:`lane_shift` needs for two lanes with a robot like oneself oncoming, below
-    ``lane_width_max_m``.
+    ``lane_width_max_m``; ``sides`` is :func:`free_across` of this view.
     """
-    to_left, to_right = free_sides(nb.position, nb.direction, walls, c.lane_width_max_m)
-    width = to_left + to_right
+    width = sides[0] + sides[1]
     return 2.0 * nb.radius + stand_in_combined(nb) <= width < c.lane_width_max_m
 
 
@@ -156,10 +167,14 @@ def corridor_ahead(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> boo
 
 
 @njit(cache=True)
-def in_corridor(nb: Neighborhood, walls: np.ndarray, c: RuleConstants) -> bool:
-    """Whether the robot is in a corridor: narrower than ``lane_width_max_m`` here and ahead."""
-    to_left, to_right = free_sides(nb.position, nb.direction, walls, c.lane_width_max_m)
-    return to_left + to_right < c.lane_width_max_m and corridor_ahead(nb, walls, c)
+def in_corridor(
+    nb: Neighborhood, sides: tuple[float, float], walls: np.ndarray, c: RuleConstants
+) -> bool:
+    """Whether the robot is in a corridor: narrower than ``lane_width_max_m`` here and ahead.
+
+    ``sides`` is :func:`free_across` of this view (here); ``walls`` the known segments (ahead).
+    """
+    return sides[0] + sides[1] < c.lane_width_max_m and corridor_ahead(nb, walls, c)
 
 
 @njit(cache=True)
@@ -167,15 +182,16 @@ def keep_left(
     nb: Neighborhood,
     pref: np.ndarray,
     goal: np.ndarray,
-    walls: np.ndarray,
+    sides: tuple[float, float],
     corridor: bool,
     c: RuleConstants,
 ) -> np.ndarray:
     """``pref`` steered into the lane on the left of travel (see :func:`oncoming_combined`).
 
     The target is ``lane_lookahead_m`` ahead, shifted by :func:`lane_shift` (faded out over the
-    last ``2 * lane_lookahead_m`` to the goal); the speed stays ``|pref|``. ``corridor`` is
-    :func:`in_corridor` of this view (the caller's, which the follow rule reads too).
+    last ``2 * lane_lookahead_m`` to the goal); the speed stays ``|pref|``. ``sides`` is
+    :func:`free_across` of this view and ``corridor`` its :func:`in_corridor` (the caller's,
+    which the follow rule reads too).
     """
     speed = math.hypot(pref[0], pref[1])
     oncoming = oncoming_combined(nb, c)
@@ -183,7 +199,7 @@ def keep_left(
         return pref
     # two lanes: each robot its ORCA radius (the other's taken as the own) from its left wall,
     # and the two a combined radius apart
-    shift = lane_shift(nb, walls, c, 2.0 * nb.radius + oncoming)
+    shift = lane_shift(nb, sides, c, 2.0 * nb.radius + oncoming)
     if shift == 0.0:
         return pref
     to_goal = math.hypot(goal[0] - nb.position[0], goal[1] - nb.position[1])

@@ -25,7 +25,6 @@ from corca_env.policies.corca.rules.base import (
     nearest,
     rotate,
 )
-from corca_env.policies.corca.rules.keep_left import lanes_fit
 
 
 @njit(cache=True)
@@ -142,17 +141,18 @@ def change_lane(
     overtaken: bool,
     walls: np.ndarray,
     follow: bool,
+    lanes: bool,
     c: RuleConstants,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The overtaking preference and the overtake targets ``(k,)`` it steers round.
 
     An overtaker heads :func:`lane_change_angle` to its :func:`overtake_side` at ``speed``; an
-    overtaken robot (its lane already in ``pref``) goes no faster than it moves now. ``follow``:
-    as in :func:`overtake_side`, which also gets ``lanes`` where two fit (:func:`.lanes_fit`).
+    overtaken robot (its lane already in ``pref``) goes no faster than it moves now. ``follow``
+    and ``lanes`` (two keep-left lanes fit here, :func:`.keep_left.lanes_fit`): as in
+    :func:`overtake_side`.
     """
     passing = overtake_targets(nb, speed, c)
     if passing.any():
-        lanes = follow and lanes_fit(nb, walls, c)
         side = overtake_side(nb, passing, walls, follow, lanes)
         if side == 0.0:
             passing[:] = False
